@@ -1,0 +1,2 @@
+//! The `deltamush` command-line tool. OWNER: glTF/CLI helper (issue 5).
+fn main() {}

@@ -1,0 +1,2 @@
+//! The C API (v1). All `unsafe` code of the crate lives in this module.
+#![allow(unsafe_code)]

@@ -1,0 +1,1 @@
+//! Broad phase over swept element boxes. OWNER: CCD helper.

@@ -1,0 +1,95 @@
+//! Narrow phase: conservative vertex-face and edge-edge CCD for linear motion over `[0, t_max]`,
+//! written from the mathematics of Tight-Inclusion (Wang et al. 2021) with the corrected
+//! numerical filter `max(|x|, 1)^3`.
+//!
+//! OWNER: CCD helper. Interface fixed by the skeleton; fill in the bodies.
+
+use glam::DVec3;
+
+use crate::error::{Error, Result};
+
+/// Options of one CCD query. Distances are in the units of the coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CcdOptions {
+    /// Minimum separation: distances up to this (per axis, an L-infinity box) count as contact.
+    /// Default 0.
+    pub min_separation: f64,
+    /// Target co-domain width δ of the root finder. Default 1e-6.
+    pub tolerance: f64,
+    /// Cap on boxes examined; when reached the query reports a hit at a lower bound of the
+    /// time of impact (conservative). 0 = unlimited. Default 1,000,000.
+    pub max_iterations: u64,
+    /// End of the time interval examined, in (0, 1]. Default 1.
+    pub t_max: f64,
+}
+
+impl Default for CcdOptions {
+    fn default() -> Self {
+        Self {
+            min_separation: 0.0,
+            tolerance: 1e-6,
+            max_iterations: 1_000_000,
+            t_max: 1.0,
+        }
+    }
+}
+
+impl CcdOptions {
+    /// Checks the options: finite, `min_separation >= 0`, `tolerance > 0`, `0 < t_max <= 1`.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.min_separation.is_finite()
+            && self.tolerance.is_finite()
+            && self.t_max.is_finite())
+        {
+            return Err(Error::non_finite(format!(
+                "CCD options are not finite: {self:?}"
+            )));
+        }
+        if self.min_separation < 0.0 {
+            return Err(Error::invalid(format!(
+                "min_separation = {} is negative",
+                self.min_separation
+            )));
+        }
+        if self.tolerance <= 0.0 {
+            return Err(Error::invalid(format!(
+                "tolerance = {} is not positive",
+                self.tolerance
+            )));
+        }
+        if !(self.t_max > 0.0 && self.t_max <= 1.0) {
+            return Err(Error::invalid(format!(
+                "t_max = {} is not in (0, 1]",
+                self.t_max
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The answer of one CCD query.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CcdResult {
+    /// Whether a contact (within tolerance and minimum separation) may happen in `[0, t_max]`.
+    /// `false` is a proof that none happens.
+    pub hit: bool,
+    /// Time of impact, never later than the true earliest contact; `f64::INFINITY` without a hit.
+    pub toi: f64,
+    /// Co-domain precision reached (larger than the tolerance when the iteration cap cut the
+    /// search short).
+    pub output_tolerance: f64,
+}
+
+/// Vertex-face CCD: point `p` against triangle `(f0, f1, f2)`; `start = [p, f0, f1, f2]` at
+/// t = 0 and `end` at t = 1. Inputs must be finite and options valid.
+pub fn vertex_face_ccd(start: [DVec3; 4], end: [DVec3; 4], options: &CcdOptions) -> CcdResult {
+    let _ = (start, end, options);
+    todo!("CCD helper")
+}
+
+/// Edge-edge CCD: edge `(a0, a1)` against edge `(b0, b1)`; `start = [a0, a1, b0, b1]` at
+/// t = 0 and `end` at t = 1. Inputs must be finite and options valid.
+pub fn edge_edge_ccd(start: [DVec3; 4], end: [DVec3; 4], options: &CcdOptions) -> CcdResult {
+    let _ = (start, end, options);
+    todo!("CCD helper")
+}

@@ -1,0 +1,3 @@
+//! Laplacian smoothing as a precomputed sparse operator (CSR), applied without allocating.
+//!
+//! OWNER: core helper.
