@@ -56,8 +56,11 @@ pub struct Skeleton {
     pub parents: Vec<i32>,
 }
 
-/// Rigid (one influence, weight 1) skin weights: each vertex follows the bone (parent joint to
-/// child joint segment) nearest to it. A joint without children counts as a point bone.
+/// Rigid (one influence, weight 1) skin weights: each vertex follows the joint whose transform
+/// moves the bone segment nearest to it, i.e. the *parent* end of the segment from a joint's
+/// parent to the joint (glTF semantics: joint p rotates the segment p -> child). A joint
+/// without children also counts as a point influencing itself. Returns `(bone_indices,
+/// bone_weights)`, one per vertex. Fails on parents out of range or non-finite input.
 pub fn rigid_weights(rest_positions: &[Vec3], skeleton: &Skeleton) -> Result<(Vec<u32>, Vec<f32>)> {
     let _ = (rest_positions, skeleton);
     todo!("core helper")
