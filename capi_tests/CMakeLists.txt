@@ -50,3 +50,14 @@ elseif(DM_REQUIRE_CBINDGEN)
   message(FATAL_ERROR "cbindgen 0.29.4 not found (cargo install cbindgen --version 0.29.4 --locked); "
                       "it runs the header drift test. -DDM_REQUIRE_CBINDGEN=OFF skips that test.")
 endif()
+
+# The C usage example of the README, extracted from it and compiled with the same flags,
+# so the README cannot drift from the API.
+file(READ ${DM_CRATE_DIR}/README.md DM_README)
+string(REGEX MATCH "```c\n([^`]*)```" _dm_example "${DM_README}")
+if(NOT CMAKE_MATCH_1)
+  message(FATAL_ERROR "README.md has no ```c example block")
+endif()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/readme_example.c "${CMAKE_MATCH_1}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DM_CRATE_DIR}/README.md)
+dm_test(readme_example ${CMAKE_CURRENT_BINARY_DIR}/readme_example.c dm_static)
