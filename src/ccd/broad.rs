@@ -1,1 +1,469 @@
-//! Broad phase over swept element boxes. OWNER: CCD helper.
+//! Broad phase over swept element boxes: which vertex-face and edge-edge pairs of a moving
+//! triangle mesh may touch at all, so the narrow phase only looks at those.
+//!
+//! Every element (a vertex path, an edge sweep, a triangle sweep) is bounded by the
+//! axis-aligned box of its start and end positions, inflated by a margin (the minimum
+//! separation). Because the motion is linear, every position an element takes lies in that
+//! box, so two elements whose boxes are disjoint never come within the margin of each other.
+//! Boxes go into a [`Bvh`] (median split, built and queried in parallel with rayon).
+//!
+//! The static mode ([`overlapping_triangle_pairs`], or a [`SweptMesh`] whose start equals its
+//! end) serves the static self-intersection check.
+//!
+//! OWNER: sweep helper.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// An axis-aligned box; `min > max` on an axis means empty.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    /// Lower corner.
+    pub min: DVec3,
+    /// Upper corner.
+    pub max: DVec3,
+}
+
+impl Aabb {
+    /// The empty box (the identity of [`Aabb::union`]).
+    pub const EMPTY: Self = Self {
+        min: DVec3::splat(f64::INFINITY),
+        max: DVec3::splat(f64::NEG_INFINITY),
+    };
+
+    /// The smallest box holding every point of `points`.
+    pub fn of_points(points: impl IntoIterator<Item = DVec3>) -> Self {
+        points.into_iter().fold(Self::EMPTY, |b, p| Self {
+            min: b.min.min(p),
+            max: b.max.max(p),
+        })
+    }
+
+    /// The smallest box holding both boxes.
+    pub fn union(&self, other: &Self) -> Self {
+        Self {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
+    }
+
+    /// The box grown by `margin` on every side.
+    pub fn inflated(&self, margin: f64) -> Self {
+        Self {
+            min: self.min - DVec3::splat(margin),
+            max: self.max + DVec3::splat(margin),
+        }
+    }
+
+    /// Whether the two (closed) boxes share a point.
+    pub fn overlaps(&self, other: &Self) -> bool {
+        self.min.cmple(other.max).all() && other.min.cmple(self.max).all()
+    }
+
+    /// The centre of the box.
+    pub fn center(&self) -> DVec3 {
+        (self.min + self.max) * 0.5
+    }
+}
+
+/// Items per leaf of a [`Bvh`].
+const LEAF_SIZE: usize = 4;
+
+/// Subtrees with more items than this are built in parallel.
+const PARALLEL_BUILD_THRESHOLD: usize = 4096;
+
+/// Queries handed to one rayon task at a time.
+const QUERY_CHUNK: usize = 256;
+
+/// One node of a [`Bvh`]: a leaf when `count > 0` (items `order[first..first + count]`),
+/// otherwise an inner node whose left child follows it and whose right child is `first`.
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    bounds: Aabb,
+    first: u32,
+    count: u32,
+}
+
+/// A bounding volume hierarchy over a list of boxes (median split on the longest axis of
+/// the box centres). The layout is fixed by the item count alone, which lets the two
+/// halves of every large node be built in parallel into disjoint parts of one node array.
+#[derive(Clone, Debug)]
+pub struct Bvh {
+    nodes: Vec<Node>,
+    order: Vec<u32>,
+    /// `boxes[order[k]]`, stored in leaf order so a leaf's items are tested where they lie.
+    leaf_boxes: Vec<Aabb>,
+}
+
+/// Number of nodes of a subtree over `n > 0` items.
+fn node_count(n: usize) -> usize {
+    if n <= LEAF_SIZE {
+        1
+    } else {
+        1 + node_count(n / 2) + node_count(n - n / 2)
+    }
+}
+
+impl Bvh {
+    /// Builds the hierarchy over `boxes` (item `i` is `boxes[i]`).
+    pub fn build(boxes: &[Aabb]) -> Self {
+        let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
+        if boxes.is_empty() {
+            return Self {
+                nodes: Vec::new(),
+                order,
+                leaf_boxes: Vec::new(),
+            };
+        }
+        let placeholder = Node {
+            bounds: Aabb::EMPTY,
+            first: 0,
+            count: 0,
+        };
+        let mut nodes = vec![placeholder; node_count(boxes.len())];
+        build_subtree(boxes, &mut nodes, &mut order, 0, 0);
+        let leaf_boxes = order.par_iter().map(|&i| boxes[i as usize]).collect();
+        Self {
+            nodes,
+            order,
+            leaf_boxes,
+        }
+    }
+
+    /// Number of items.
+    pub fn len(&self) -> usize {
+        self.order.len()
+    }
+
+    /// Whether the hierarchy holds no item.
+    pub fn is_empty(&self) -> bool {
+        self.order.is_empty()
+    }
+
+    /// Calls `visit` with every item whose box overlaps `query`.
+    pub fn query(&self, query: &Aabb, mut visit: impl FnMut(u32)) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack = Vec::with_capacity(64);
+        stack.push(0usize);
+        while let Some(index) = stack.pop() {
+            let node = &self.nodes[index];
+            if !node.bounds.overlaps(query) {
+                continue;
+            }
+            if node.count > 0 {
+                let range = node.first as usize..(node.first + node.count) as usize;
+                for (item, bounds) in self.order[range.clone()]
+                    .iter()
+                    .zip(&self.leaf_boxes[range])
+                {
+                    if bounds.overlaps(query) {
+                        visit(*item);
+                    }
+                }
+            } else {
+                stack.push(node.first as usize);
+                stack.push(index + 1);
+            }
+        }
+    }
+}
+
+/// Builds the subtree over `items` into `nodes` (its own slice of the node array, starting at
+/// absolute index `node_base`); `item_base` is the absolute offset of `items` in the order.
+fn build_subtree(
+    boxes: &[Aabb],
+    nodes: &mut [Node],
+    items: &mut [u32],
+    node_base: usize,
+    item_base: usize,
+) {
+    let bounds = items
+        .iter()
+        .fold(Aabb::EMPTY, |b, &i| b.union(&boxes[i as usize]));
+    if items.len() <= LEAF_SIZE {
+        nodes[0] = Node {
+            bounds,
+            first: item_base as u32,
+            count: items.len() as u32,
+        };
+        return;
+    }
+    let mid = items.len() / 2;
+    let axis = longest_center_axis(boxes, items);
+    items.select_nth_unstable_by(mid, |&a, &b| {
+        let ca = boxes[a as usize].center()[axis];
+        let cb = boxes[b as usize].center()[axis];
+        ca.total_cmp(&cb)
+    });
+    let left_nodes = node_count(mid);
+    let right_base = node_base + 1 + left_nodes;
+    nodes[0] = Node {
+        bounds,
+        first: right_base as u32,
+        count: 0,
+    };
+    let (left_tree, right_tree) = nodes[1..].split_at_mut(left_nodes);
+    let (left_items, right_items) = items.split_at_mut(mid);
+    let right_offset = item_base + mid;
+    if mid > PARALLEL_BUILD_THRESHOLD {
+        rayon::join(
+            || build_subtree(boxes, left_tree, left_items, node_base + 1, item_base),
+            || build_subtree(boxes, right_tree, right_items, right_base, right_offset),
+        );
+    } else {
+        build_subtree(boxes, left_tree, left_items, node_base + 1, item_base);
+        build_subtree(boxes, right_tree, right_items, right_base, right_offset);
+    }
+}
+
+/// The axis along which the centres of `items` spread the most.
+fn longest_center_axis(boxes: &[Aabb], items: &[u32]) -> usize {
+    let spread = Aabb::of_points(items.iter().map(|&i| boxes[i as usize].center()));
+    let extent = spread.max - spread.min;
+    if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    }
+}
+
+/// A triangle mesh moving linearly from `start` to `end` (one position per vertex in each).
+/// Pass the same slice twice for a mesh standing still.
+#[derive(Clone, Copy, Debug)]
+pub struct SweptMesh<'a> {
+    /// Vertex positions at t = 0.
+    pub start: &'a [DVec3],
+    /// Vertex positions at t = 1.
+    pub end: &'a [DVec3],
+    /// Triangles (vertex ids).
+    pub triangles: &'a [[u32; 3]],
+    /// Edges (vertex ids) tested against each other, usually every edge of the triangles.
+    pub edges: &'a [[u32; 2]],
+}
+
+impl SweptMesh<'_> {
+    /// The box swept by the vertices `ids`, inflated by `margin`.
+    fn swept_box(&self, ids: &[u32], margin: f64) -> Aabb {
+        let points = ids
+            .iter()
+            .flat_map(|&v| [self.start[v as usize], self.end[v as usize]]);
+        Aabb::of_points(points).inflated(margin)
+    }
+
+    /// Swept boxes of every vertex path.
+    pub fn vertex_boxes(&self, margin: f64) -> Vec<Aabb> {
+        (0..self.start.len() as u32)
+            .into_par_iter()
+            .map(|v| self.swept_box(&[v], margin))
+            .collect()
+    }
+
+    /// Swept boxes of every triangle.
+    pub fn triangle_boxes(&self, margin: f64) -> Vec<Aabb> {
+        self.triangles
+            .par_iter()
+            .map(|t| self.swept_box(t, margin))
+            .collect()
+    }
+
+    /// Swept boxes of every edge.
+    pub fn edge_boxes(&self, margin: f64) -> Vec<Aabb> {
+        self.edges
+            .par_iter()
+            .map(|e| self.swept_box(e, margin))
+            .collect()
+    }
+
+    /// Whether vertex `v` moves (its start and end differ).
+    fn moves(&self, v: u32) -> bool {
+        self.start[v as usize] != self.end[v as usize]
+    }
+}
+
+/// Pairs that may touch during a motion, found by [`swept_candidates`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Candidates {
+    /// `[vertex, triangle]`: the vertex is not a corner of the triangle.
+    pub vertex_face: Vec<[u32; 2]>,
+    /// `[edge a, edge b]` with `a < b` (indices into [`SweptMesh::edges`]), sharing no vertex.
+    pub edge_edge: Vec<[u32; 2]>,
+}
+
+impl Candidates {
+    /// Total number of pairs.
+    pub fn len(&self) -> usize {
+        self.vertex_face.len() + self.edge_edge.len()
+    }
+
+    /// Whether there is no pair at all.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Sorts both lists (the order the brute force produces), for comparisons.
+    pub fn sort(&mut self) {
+        self.vertex_face.par_sort_unstable();
+        self.edge_edge.par_sort_unstable();
+    }
+}
+
+/// Every vertex-face and edge-edge pair of `mesh` whose swept boxes, inflated by `margin`,
+/// overlap; pairs sharing a vertex are skipped. Pairs in which no vertex moves are skipped
+/// too (they cannot come into contact during the motion unless they start in contact, which
+/// a static check finds), unless `keep_static` is set. Unordered.
+pub fn swept_candidates(mesh: &SweptMesh<'_>, margin: f64, keep_static: bool) -> Candidates {
+    let active = |ids: &[u32]| keep_static || ids.iter().any(|&v| mesh.moves(v));
+    let triangle_boxes = mesh.triangle_boxes(margin);
+    let edge_boxes = mesh.edge_boxes(margin);
+    let (vertex_face, edge_edge) = rayon::join(
+        || {
+            let tree = Bvh::build(&triangle_boxes);
+            collect_pairs(mesh.start.len(), |v, out| {
+                let vbox = mesh.swept_box(&[v], margin);
+                tree.query(&vbox, |t| {
+                    let tri = &mesh.triangles[t as usize];
+                    if !tri.contains(&v) && active(&[v, tri[0], tri[1], tri[2]]) {
+                        out.push([v, t]);
+                    }
+                });
+            })
+        },
+        || {
+            let tree = Bvh::build(&edge_boxes);
+            collect_pairs(mesh.edges.len(), |a, out| {
+                let ea = mesh.edges[a as usize];
+                tree.query(&edge_boxes[a as usize], |b| {
+                    let eb = mesh.edges[b as usize];
+                    if b > a && !shares_vertex(&ea, &eb) && active(&[ea[0], ea[1], eb[0], eb[1]]) {
+                        out.push([a, b]);
+                    }
+                });
+            })
+        },
+    );
+    Candidates {
+        vertex_face,
+        edge_edge,
+    }
+}
+
+/// Pairs `[a, b]` (`a < b`) of triangles sharing no vertex whose boxes, inflated by `margin`,
+/// overlap at the positions `positions` (the static mode of the broad phase). Unordered.
+pub fn overlapping_triangle_pairs(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    margin: f64,
+) -> Vec<[u32; 2]> {
+    let mesh = SweptMesh {
+        start: positions,
+        end: positions,
+        triangles,
+        edges: &[],
+    };
+    let boxes = mesh.triangle_boxes(margin);
+    let tree = Bvh::build(&boxes);
+    collect_pairs(triangles.len(), |a, out| {
+        let ta = &triangles[a as usize];
+        tree.query(&boxes[a as usize], |b| {
+            if b > a && !shares_vertex(ta, &triangles[b as usize]) {
+                out.push([a, b]);
+            }
+        });
+    })
+}
+
+/// Whether two elements (vertex lists) have a vertex in common.
+pub fn shares_vertex(a: &[u32], b: &[u32]) -> bool {
+    a.iter().any(|v| b.contains(v))
+}
+
+/// Runs `query(i, out)` for every `i < count` in parallel chunks and concatenates the pairs.
+fn collect_pairs(count: usize, query: impl Fn(u32, &mut Vec<[u32; 2]>) + Sync) -> Vec<[u32; 2]> {
+    let chunks: Vec<Vec<[u32; 2]>> = (0..count.div_ceil(QUERY_CHUNK))
+        .into_par_iter()
+        .map(|chunk| {
+            let mut out = Vec::new();
+            let end = ((chunk + 1) * QUERY_CHUNK).min(count);
+            for i in chunk * QUERY_CHUNK..end {
+                query(i as u32, &mut out);
+            }
+            out
+        })
+        .collect();
+    chunks.concat()
+}
+
+/// Every distinct edge of `triangles`, `[a, b]` with `a < b`, sorted.
+pub fn triangle_edges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
+    let mut edges: Vec<[u32; 2]> = triangles
+        .iter()
+        .flat_map(|t| [[t[0], t[1]], [t[1], t[2]], [t[2], t[0]]])
+        .map(|[a, b]| [a.min(b), a.max(b)])
+        .collect();
+    edges.par_sort_unstable();
+    edges.dedup();
+    edges
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_box(at: DVec3) -> Aabb {
+        Aabb {
+            min: at,
+            max: at + DVec3::ONE,
+        }
+    }
+
+    #[test]
+    fn node_count_matches_the_built_tree() {
+        for n in [1, 3, 4, 5, 17, 100, 9000] {
+            let boxes: Vec<Aabb> = (0..n).map(|i| unit_box(DVec3::splat(i as f64))).collect();
+            let tree = Bvh::build(&boxes);
+            assert_eq!(tree.nodes.len(), node_count(n));
+            let mut sorted = tree.order.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, (0..n as u32).collect::<Vec<_>>());
+        }
+    }
+
+    #[test]
+    fn query_finds_touching_boxes_only() {
+        let boxes: Vec<Aabb> = (0..50)
+            .map(|i| unit_box(DVec3::new(2.0 * i as f64, 0.0, 0.0)))
+            .collect();
+        let tree = Bvh::build(&boxes);
+        let mut hits = Vec::new();
+        tree.query(&unit_box(DVec3::new(9.0, 0.5, 0.5)), |i| hits.push(i));
+        hits.sort_unstable();
+        // [9, 10] touches box 4 ([8, 9]) at x = 9 and box 5 ([10, 11]) at x = 10.
+        assert_eq!(hits, vec![4, 5]);
+    }
+
+    #[test]
+    fn moving_vertex_finds_the_triangle_it_crosses() {
+        let start = [DVec3::new(0.2, 0.2, 1.0), DVec3::ZERO, DVec3::X, DVec3::Y];
+        let mut end = start;
+        end[0].z = -1.0;
+        let triangles = [[1, 2, 3]];
+        let edges = triangle_edges(&triangles);
+        let mesh = SweptMesh {
+            start: &start,
+            end: &end,
+            triangles: &triangles,
+            edges: &edges,
+        };
+        let found = swept_candidates(&mesh, 0.0, false);
+        assert_eq!(found.vertex_face, vec![[0, 0]]);
+        let still = SweptMesh {
+            end: &start,
+            ..mesh
+        };
+        assert!(swept_candidates(&still, 0.0, false).is_empty());
+    }
+}

@@ -1,0 +1,200 @@
+//! The broad phase against a brute force on random moving meshes, and against the marked
+//! pairs of the CCD simulation scenes (every pair that collides must be a candidate).
+
+mod ccd_mesh;
+
+use std::collections::HashMap;
+
+use deltamush::ccd::broad::{
+    Aabb, Candidates, SweptMesh, overlapping_triangle_pairs, shares_vertex, swept_candidates,
+    triangle_edges,
+};
+use glam::DVec3;
+
+/// A small deterministic generator (tests must not depend on a crate's RNG stream).
+struct Lcg(u64);
+
+impl Lcg {
+    fn unit(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn below(&mut self, n: usize) -> u32 {
+        (self.unit() * n as f64) as u32 % n as u32
+    }
+
+    fn point(&mut self, scale: f64) -> DVec3 {
+        DVec3::new(self.unit(), self.unit(), self.unit()) * scale
+    }
+}
+
+/// A random triangle soup on shared vertices, moving by random displacements (some still).
+fn random_motion(
+    seed: u64,
+    vertices: usize,
+    triangles: usize,
+) -> (Vec<DVec3>, Vec<DVec3>, Vec<[u32; 3]>) {
+    let mut rng = Lcg(seed);
+    let start: Vec<DVec3> = (0..vertices).map(|_| rng.point(10.0)).collect();
+    let end: Vec<DVec3> = start
+        .iter()
+        .map(|&p| {
+            if rng.unit() < 0.3 {
+                p
+            } else {
+                p + rng.point(1.0) - DVec3::splat(0.5)
+            }
+        })
+        .collect();
+    let tris = (0..triangles)
+        .map(|_| {
+            let a = rng.below(vertices);
+            // Triangles are local: corners near each other in index space, like a real mesh.
+            let b = (a + 1 + rng.below(5)) % vertices as u32;
+            let c = (b + 1 + rng.below(5)) % vertices as u32;
+            [a, b, c]
+        })
+        .filter(|t| t[0] != t[2])
+        .collect();
+    (start, end, tris)
+}
+
+/// Every pair the broad phase must return, by testing all pairs.
+fn brute_force(mesh: &SweptMesh<'_>, margin: f64, keep_static: bool) -> Candidates {
+    let bx = |ids: &[u32]| {
+        Aabb::of_points(
+            ids.iter()
+                .flat_map(|&v| [mesh.start[v as usize], mesh.end[v as usize]]),
+        )
+        .inflated(margin)
+    };
+    let moves = |ids: &[u32]| {
+        keep_static
+            || ids
+                .iter()
+                .any(|&v| mesh.start[v as usize] != mesh.end[v as usize])
+    };
+    let mut found = Candidates::default();
+    for v in 0..mesh.start.len() as u32 {
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            let ids = [v, tri[0], tri[1], tri[2]];
+            if !tri.contains(&v) && moves(&ids) && bx(&[v]).overlaps(&bx(tri)) {
+                found.vertex_face.push([v, t as u32]);
+            }
+        }
+    }
+    for (a, ea) in mesh.edges.iter().enumerate() {
+        for (b, eb) in mesh.edges.iter().enumerate().skip(a + 1) {
+            let ids = [ea[0], ea[1], eb[0], eb[1]];
+            if !shares_vertex(ea, eb) && moves(&ids) && bx(ea).overlaps(&bx(eb)) {
+                found.edge_edge.push([a as u32, b as u32]);
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn bvh_equals_brute_force_on_random_meshes() {
+    for (seed, vertices, triangles, margin) in
+        [(1, 300, 500, 0.0), (2, 800, 1500, 0.05), (3, 60, 200, 0.5)]
+    {
+        let (start, end, tris) = random_motion(seed, vertices, triangles);
+        let edges = triangle_edges(&tris);
+        let mesh = SweptMesh {
+            start: &start,
+            end: &end,
+            triangles: &tris,
+            edges: &edges,
+        };
+        for keep_static in [false, true] {
+            let mut fast = swept_candidates(&mesh, margin, keep_static);
+            fast.sort();
+            let slow = brute_force(&mesh, margin, keep_static);
+            assert!(!slow.is_empty(), "the test mesh has candidates");
+            assert_eq!(
+                fast, slow,
+                "seed {seed}, margin {margin}, keep_static {keep_static}"
+            );
+        }
+    }
+}
+
+#[test]
+fn static_triangle_pairs_equal_brute_force() {
+    let (start, _, tris) = random_motion(9, 2000, 4000);
+    let mut fast = overlapping_triangle_pairs(&start, &tris, 0.01);
+    fast.sort_unstable();
+    let bx = |t: &[u32; 3]| Aabb::of_points(t.iter().map(|&v| start[v as usize])).inflated(0.01);
+    let mut slow = Vec::new();
+    for a in 0..tris.len() {
+        for b in a + 1..tris.len() {
+            if !shares_vertex(&tris[a], &tris[b]) && bx(&tris[a]).overlaps(&bx(&tris[b])) {
+                slow.push([a as u32, b as u32]);
+            }
+        }
+    }
+    assert!(!slow.is_empty());
+    assert_eq!(fast, slow);
+}
+
+/// Maps a set of triangle corners (in any order) to the triangle's index.
+fn triangle_index(triangles: &[[u32; 3]]) -> HashMap<[u32; 3], u32> {
+    triangles
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let mut key = *t;
+            key.sort_unstable();
+            (key, i as u32)
+        })
+        .collect()
+}
+
+/// Every pair marked as colliding in the scene's `pairs_*.csv` is a broad-phase candidate.
+#[test]
+fn every_colliding_simulation_pair_is_a_candidate() {
+    for name in ccd_mesh::SCENES {
+        let scene = ccd_mesh::load_scene(name);
+        let edges = triangle_edges(&scene.triangles);
+        let mesh = SweptMesh {
+            start: &scene.start,
+            end: &scene.end,
+            triangles: &scene.triangles,
+            edges: &edges,
+        };
+        let mut found = swept_candidates(&mesh, 0.0, false);
+        found.sort();
+        let tri_of = triangle_index(&scene.triangles);
+        let edge_of = |a: u32, b: u32| {
+            edges
+                .binary_search(&[a.min(b), a.max(b)])
+                .expect("an edge of the mesh") as u32
+        };
+        let mut checked = 0;
+        for &(q, hit) in scene.vertex_face.iter().filter(|(_, hit)| *hit) {
+            let mut key = [q[1], q[2], q[3]];
+            key.sort_unstable();
+            let pair = [q[0], tri_of[&key]];
+            assert!(
+                hit && found.vertex_face.binary_search(&pair).is_ok(),
+                "{name}: vf {q:?} missed"
+            );
+            checked += 1;
+        }
+        for &(q, _) in scene.edge_edge.iter().filter(|(_, hit)| *hit) {
+            let (a, b) = (edge_of(q[0], q[1]), edge_of(q[2], q[3]));
+            let pair = [a.min(b), a.max(b)];
+            assert!(
+                found.edge_edge.binary_search(&pair).is_ok(),
+                "{name}: ee {q:?} missed"
+            );
+            checked += 1;
+        }
+        assert!(checked > 4000, "{name}: {checked} marked pairs checked");
+    }
+}
