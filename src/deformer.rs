@@ -1,14 +1,23 @@
 //! The deformer: holds the rest mesh and its topology, binds (rest mush, frames, deltas) and
 //! evaluates poses with buffers it reuses, so evaluation allocates nothing once warmed up.
 //!
-//! OWNER: core helper. Public interface fixed by the skeleton (the C API calls it).
+//! Everything runs on welded vertices (see [`crate::topology`]): skinning uses each welded
+//! vertex's representative input vertex's influences, and the result of a welded vertex is
+//! written to all of its input vertices. With `thread_count` 1 evaluation runs on the calling
+//! thread only; 0 uses rayon's global pool; any other count a pool the deformer owns.
 
-use glam::{Mat4, Vec3};
+use std::time::Instant;
 
-use crate::error::Result;
-use crate::settings::Settings;
-use crate::skinning::Skin;
-use crate::topology::{FaceList, Topology};
+use glam::{Affine3A, Mat4, Vec3, Vec3A};
+
+use crate::error::{Error, ErrorKind, Result};
+use crate::frames::FrameBuilder;
+use crate::parallel::for_each_chunk;
+use crate::settings::{Settings, SkinningMethod};
+use crate::skinning::{DualQuat, Influences, Skin, skinning_matrices};
+use crate::smoothing::SmoothingOperator;
+use crate::sweep::{Collision, CollisionResolver};
+use crate::topology::{FaceList, Topology, bbox_diagonal};
 
 /// Timings and collision figures of the last evaluation (what `dm_collision_report` holds).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -33,9 +42,93 @@ pub struct EvaluationReport {
     pub collision_ms: f64,
 }
 
+impl EvaluationReport {
+    /// The report of an evaluation before anything ran: no events, full deltas.
+    fn fresh() -> Self {
+        Self {
+            min_delta_scale: 1.0,
+            ..Default::default()
+        }
+    }
+}
+
+/// Where evaluation work runs.
+enum Threads {
+    /// On the calling thread only.
+    Caller,
+    /// On rayon's global pool.
+    Global,
+    /// On a pool owned by the deformer.
+    Pool(rayon::ThreadPool),
+}
+
+impl Threads {
+    /// Threads for a `thread_count` setting (0 = global pool, 1 = the caller's thread).
+    fn new(thread_count: u32) -> Result<Self> {
+        match thread_count {
+            0 => Ok(Self::Global),
+            1 => Ok(Self::Caller),
+            n => rayon::ThreadPoolBuilder::new()
+                .num_threads(n as usize)
+                .build()
+                .map(Self::Pool)
+                .map_err(|e| Error::new(ErrorKind::Internal, format!("thread pool of {n}: {e}"))),
+        }
+    }
+
+    /// Whether work should be split (more than one thread is available).
+    fn parallel(&self) -> bool {
+        match self {
+            Self::Caller => false,
+            Self::Global => rayon::current_num_threads() > 1,
+            Self::Pool(pool) => pool.current_num_threads() > 1,
+        }
+    }
+
+    /// Runs `f` where the work belongs (inside the owned pool, if any).
+    fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        match self {
+            Self::Pool(pool) => pool.install(f),
+            _ => f(),
+        }
+    }
+}
+
+/// Per-bone buffers of skinning, sized when the skin is set.
+struct SkinState {
+    skin: Skin,
+    /// Influences of each welded vertex (its representative's).
+    influences: Influences,
+    matrices: Vec<Affine3A>,
+    dual_quats: Vec<DualQuat>,
+}
+
+/// Everything `bind` precomputes, and the buffers evaluation reuses.
+struct Bound {
+    settings: Settings,
+    threads: Threads,
+    smoothing: SmoothingOperator,
+    frames: FrameBuilder,
+    deltas: Vec<Vec3A>,
+    resolver: Option<CollisionResolver>,
+    ones: Vec<f32>,
+    skinned: Vec<Vec3A>,
+    scratch: Vec<Vec3A>,
+    mush: Vec<Vec3A>,
+    mush_points: Vec<Vec3>,
+    positions: Vec<Vec3>,
+}
+
 /// A Delta Mush deformer for one rest mesh.
 pub struct Deformer {
     topology: Topology,
+    rest: Vec<Vec3A>,
+    bbox_diagonal: f32,
+    skin: Option<SkinState>,
+    bound: Option<Bound>,
+    report: EvaluationReport,
+    /// Skinned welded points of [`Deformer::skin_only`].
+    skin_only: Vec<Vec3A>,
 }
 
 impl Deformer {
@@ -43,7 +136,15 @@ impl Deformer {
     /// the bounding-box diagonal; negative = no welding).
     pub fn new(positions: &[Vec3], faces: FaceList<'_>, weld_tolerance: f32) -> Result<Self> {
         let topology = Topology::build(positions, faces, weld_tolerance)?;
-        Ok(Self { topology })
+        Ok(Self {
+            rest: topology.positions.iter().map(|&p| p.into()).collect(),
+            bbox_diagonal: bbox_diagonal(positions),
+            topology,
+            skin: None,
+            bound: None,
+            report: EvaluationReport::fresh(),
+            skin_only: Vec::new(),
+        })
     }
 
     /// The welded topology of the rest mesh.
@@ -56,43 +157,326 @@ impl Deformer {
         self.topology.weld_map.len()
     }
 
-    /// Sets (or replaces) the skin; the deformer must be bound again afterwards.
+    /// The length of the rest mesh's bounding-box diagonal (relative settings scale by it).
+    pub fn bbox_diagonal(&self) -> f32 {
+        self.bbox_diagonal
+    }
+
+    /// Sets (or replaces) the skin; the deformer must be bound again afterwards. The skin
+    /// must cover every input vertex.
     pub fn set_skin(&mut self, skin: Skin) -> Result<()> {
-        let _ = skin;
-        todo!("core helper")
+        if skin.vertex_count() != self.input_vertex_count() {
+            return Err(Error::count_mismatch(format!(
+                "the skin has {} vertices, the mesh {}",
+                skin.vertex_count(),
+                self.input_vertex_count()
+            )));
+        }
+        let influences = skin.influences_of(&self.topology.representatives);
+        self.skin = Some(SkinState {
+            influences,
+            matrices: vec![Affine3A::IDENTITY; skin.bone_count],
+            dual_quats: vec![DualQuat::from_affine(&Affine3A::IDENTITY); skin.bone_count],
+            skin,
+        });
+        self.bound = None;
+        Ok(())
     }
 
     /// The skin, if one was set.
     pub fn skin(&self) -> Option<&Skin> {
-        todo!("core helper")
+        self.skin.as_ref().map(|s| &s.skin)
     }
 
     /// Precomputes the smoothing operator, the rest mush, frames and deltas for `settings`.
+    /// A skin is not needed to bind (only [`Deformer::evaluate`] needs one).
     pub fn bind(&mut self, settings: &Settings) -> Result<()> {
-        let _ = settings;
-        todo!("core helper")
+        self.bound = None;
+        let threads = Threads::new(settings.thread_count)?;
+        let smoothing = SmoothingOperator::new(&self.topology, &settings.smoothing)?;
+        let frames = FrameBuilder::new(&self.topology);
+        let resolver = settings
+            .collisions
+            .enabled
+            .then(|| CollisionResolver::new(&self.topology, &settings.collisions))
+            .transpose()?;
+        let n = self.topology.vertex_count();
+        let mut bound = Bound {
+            settings: settings.clone(),
+            threads,
+            smoothing,
+            frames,
+            deltas: vec![Vec3A::ZERO; n],
+            resolver,
+            ones: vec![1.0; n],
+            skinned: vec![Vec3A::ZERO; n],
+            scratch: vec![Vec3A::ZERO; n],
+            mush: vec![Vec3A::ZERO; n],
+            mush_points: vec![Vec3::ZERO; n],
+            positions: self.topology.positions.clone(),
+        };
+        bound.bind_deltas(&self.rest);
+        self.bound = Some(bound);
+        self.report = EvaluationReport::fresh();
+        Ok(())
     }
 
     /// Whether [`Deformer::bind`] has succeeded since the last change of mesh or skin.
     pub fn is_bound(&self) -> bool {
-        todo!("core helper")
+        self.bound.is_some()
+    }
+
+    /// The settings of the last successful bind.
+    pub fn settings(&self) -> Option<&Settings> {
+        self.bound.as_ref().map(|b| &b.settings)
     }
 
     /// Evaluates a pose from joint world matrices (skinning matrix = world * inverse bind),
     /// writing one position per input vertex into `out`.
     pub fn evaluate(&mut self, bone_world: &[Mat4], out: &mut [Vec3]) -> Result<()> {
-        let _ = (bone_world, out);
-        todo!("core helper")
+        let bound = self.bound.as_mut().ok_or_else(not_bound)?;
+        let skin = self.skin.as_mut().ok_or_else(no_skin)?;
+        check_pose(skin, bone_world)?;
+        check_output(out, self.topology.weld_map.len())?;
+        let start = Instant::now();
+        let method = bound.settings.skinning;
+        let parallel = bound.threads.parallel();
+        let (rest, skinned) = (&self.rest, &mut bound.skinned);
+        bound
+            .threads
+            .install(|| skin_welded(skin, method, bone_world, rest, skinned, parallel));
+        self.report = EvaluationReport::fresh();
+        self.report.skinning_ms = elapsed_ms(start);
+        bound.finish(&self.topology, out, &mut self.report);
+        Ok(())
     }
 
-    /// Evaluates from points already deformed by the host (one per input vertex).
+    /// Evaluates from points already deformed by the host (one per input vertex; welded
+    /// duplicates take their representative's point).
     pub fn evaluate_points(&mut self, deformed: &[Vec3], out: &mut [Vec3]) -> Result<()> {
-        let _ = (deformed, out);
-        todo!("core helper")
+        let bound = self.bound.as_mut().ok_or_else(not_bound)?;
+        let n = self.topology.weld_map.len();
+        if deformed.len() != n {
+            return Err(Error::count_mismatch(format!(
+                "{} deformed points for {n} input vertices",
+                deformed.len()
+            )));
+        }
+        check_output(out, n)?;
+        crate::error::check_finite_points(deformed, "deformed_points")?;
+        let start = Instant::now();
+        let reps = &self.topology.representatives;
+        for (s, &r) in bound.skinned.iter_mut().zip(reps) {
+            *s = deformed[r as usize].into();
+        }
+        self.report = EvaluationReport::fresh();
+        self.report.skinning_ms = elapsed_ms(start);
+        bound.finish(&self.topology, out, &mut self.report);
+        Ok(())
+    }
+
+    /// Plain skinning without Delta Mush (for comparisons): skins the welded vertices with
+    /// `method` and writes one position per input vertex. Needs a skin, not a bind; runs on
+    /// the calling thread.
+    pub fn skin_only(
+        &mut self,
+        method: SkinningMethod,
+        bone_world: &[Mat4],
+        out: &mut [Vec3],
+    ) -> Result<()> {
+        let skin = self.skin.as_mut().ok_or_else(no_skin)?;
+        check_pose(skin, bone_world)?;
+        check_output(out, self.topology.weld_map.len())?;
+        self.skin_only.resize(self.rest.len(), Vec3A::ZERO);
+        skin_welded(
+            skin,
+            method,
+            bone_world,
+            &self.rest,
+            &mut self.skin_only,
+            false,
+        );
+        for (o, &w) in out.iter_mut().zip(&self.topology.weld_map) {
+            *o = self.skin_only[w as usize].into();
+        }
+        Ok(())
     }
 
     /// Figures of the last evaluation.
     pub fn report(&self) -> &EvaluationReport {
-        todo!("core helper")
+        &self.report
+    }
+
+    /// Result of the last evaluation per welded vertex (the rest pose before any evaluation;
+    /// empty before bind).
+    pub fn welded_positions(&self) -> &[Vec3] {
+        self.bound.as_ref().map_or(&[], |b| &b.positions)
+    }
+
+    /// The smoothed deformed mesh (mush) of the last evaluation per welded vertex (zeros
+    /// before any evaluation; empty before bind).
+    pub fn welded_mush(&self) -> &[Vec3] {
+        self.bound.as_ref().map_or(&[], |b| &b.mush_points)
+    }
+
+    /// Per welded vertex delta scale of the last evaluation (all 1 without collision
+    /// resolution; empty before bind).
+    pub fn delta_scales(&self) -> &[f32] {
+        match &self.bound {
+            None => &[],
+            Some(Bound {
+                resolver: Some(r), ..
+            }) => r.delta_scales(),
+            Some(b) => &b.ones,
+        }
+    }
+
+    /// The collision events of the last evaluation (empty without collision resolution).
+    pub fn collisions(&self) -> &[Collision] {
+        match &self.bound {
+            Some(Bound {
+                resolver: Some(r), ..
+            }) => r.collisions(),
+            _ => &[],
+        }
     }
 }
+
+impl Bound {
+    /// The rest mush and the deltas of the rest mesh in its frames.
+    fn bind_deltas(&mut self, rest: &[Vec3A]) {
+        let parallel = self.threads.parallel();
+        let iterations = self.settings.smoothing.iterations;
+        let (smoothing, frames) = (&self.smoothing, &self.frames);
+        let (mush, scratch, deltas) = (&mut self.mush, &mut self.scratch, &mut self.deltas);
+        self.threads.install(|| {
+            smoothing.smooth(rest, mush, scratch, iterations, parallel);
+            frames.deltas(rest, mush, deltas, parallel);
+        });
+    }
+
+    /// Mush, restore, resolve collisions and write every input vertex, from `self.skinned`.
+    fn finish(&mut self, topology: &Topology, out: &mut [Vec3], report: &mut EvaluationReport) {
+        let start = Instant::now();
+        let parallel = self.threads.parallel();
+        let iterations = self.settings.smoothing.iterations;
+        let Bound {
+            threads,
+            smoothing,
+            frames,
+            deltas,
+            skinned,
+            scratch,
+            mush,
+            mush_points,
+            positions,
+            resolver,
+            ..
+        } = self;
+        threads.install(|| {
+            smoothing.smooth(skinned, mush, scratch, iterations, parallel);
+            frames.restore(mush, deltas, positions, parallel);
+            for_each_chunk(parallel, mush_points, |first, chunk| {
+                for (m, &s) in chunk.iter_mut().zip(&mush[first..]) {
+                    *m = s.into();
+                }
+            });
+        });
+        report.smoothing_ms = elapsed_ms(start);
+        if let Some(resolver) = resolver {
+            let start = Instant::now();
+            resolver.resolve(topology, mush_points, positions, report);
+            report.collision_ms = elapsed_ms(start);
+        }
+        let weld_map = &topology.weld_map;
+        threads.install(|| {
+            for_each_chunk(parallel, out, |first, chunk| {
+                for (o, &w) in chunk.iter_mut().zip(&weld_map[first..]) {
+                    *o = positions[w as usize];
+                }
+            })
+        });
+    }
+}
+
+/// Skins the welded rest points with the current pose into `skinned`.
+fn skin_welded(
+    skin: &mut SkinState,
+    method: SkinningMethod,
+    bone_world: &[Mat4],
+    rest: &[Vec3A],
+    skinned: &mut [Vec3A],
+    parallel: bool,
+) {
+    skinning_matrices(bone_world, &skin.skin.inverse_bind, &mut skin.matrices);
+    let influences = &skin.influences;
+    match method {
+        SkinningMethod::LinearBlend => {
+            let matrices = &skin.matrices;
+            for_each_chunk(parallel, skinned, |first, chunk| {
+                influences.linear_blend(matrices, &rest[first..], first, chunk)
+            });
+        }
+        SkinningMethod::DualQuaternion => {
+            for (q, m) in skin.dual_quats.iter_mut().zip(&skin.matrices) {
+                *q = DualQuat::from_affine(m);
+            }
+            let bones = &skin.dual_quats;
+            for_each_chunk(parallel, skinned, |first, chunk| {
+                influences.dual_quaternion(bones, &rest[first..], first, chunk)
+            });
+        }
+    }
+}
+
+/// The pose must have one finite matrix per bone of the skin.
+fn check_pose(skin: &SkinState, bone_world: &[Mat4]) -> Result<()> {
+    if bone_world.len() != skin.skin.bone_count {
+        return Err(Error::new(
+            ErrorKind::BoneCountMismatch,
+            format!(
+                "{} bone matrices for a skin of {} bones",
+                bone_world.len(),
+                skin.skin.bone_count
+            ),
+        ));
+    }
+    match bone_world.iter().position(|m| !m.is_finite()) {
+        None => Ok(()),
+        Some(j) => Err(Error::non_finite(format!(
+            "bone_matrices[{j}] is not finite"
+        ))),
+    }
+}
+
+/// The output buffer must have one entry per input vertex.
+fn check_output(out: &[Vec3], input_vertices: usize) -> Result<()> {
+    if out.len() == input_vertices {
+        return Ok(());
+    }
+    Err(Error::count_mismatch(format!(
+        "output has room for {} positions, the mesh has {input_vertices} input vertices",
+        out.len()
+    )))
+}
+
+fn not_bound() -> Error {
+    Error::new(
+        ErrorKind::NotBound,
+        "the deformer is not bound: call bind first",
+    )
+}
+
+fn no_skin() -> Error {
+    Error::new(
+        ErrorKind::NoSkin,
+        "the deformer has no skin: call set_skin first",
+    )
+}
+
+fn elapsed_ms(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64() * 1e3
+}
+
+#[cfg(test)]
+mod tests;

@@ -23,6 +23,7 @@ pub mod error;
 pub mod frames;
 pub mod gltf_import;
 pub mod intersections;
+mod parallel;
 pub mod settings;
 pub mod skinning;
 pub mod smoothing;
