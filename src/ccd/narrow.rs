@@ -2,11 +2,34 @@
 //! written from the mathematics of Tight-Inclusion (Wang et al. 2021) with the corrected
 //! numerical filter `max(|x|, 1)^3`.
 //!
-//! OWNER: CCD helper. Interface fixed by the skeleton; fill in the bodies.
+//! The query is answered in three steps, each in its own submodule:
+//!
+//! 1. [`prefilter`]: cheap conservative tests that prove a pair separated before any search
+//!    (swept boxes for vertex-face, the Bernstein sign of the coplanarity cubic at zero
+//!    minimum separation).
+//! 2. [`inclusion`]: the exact range of the multilinear `F(t, u, v)` over a parameter box from
+//!    its 8 corners, widened by the numerical filter of [`filter`].
+//! 3. [`search`]: Tight-Inclusion's breadth-first bisection of `[0, 1]^3`, which returns the
+//!    earliest box that may hold a root, or proves that none exists.
+//!
+//! [`scale`] makes the answer independent of the unit of the coordinates (cm or m).
+//!
+//! Distances (`min_separation`, `tolerance`) are absolute, in the units of the coordinates.
 
 use glam::DVec3;
 
 use crate::error::{Error, Result};
+
+pub mod filter;
+pub mod inclusion;
+pub mod prefilter;
+pub mod primitive;
+pub mod scale;
+pub mod search;
+
+pub use prefilter::Prefilters;
+pub use primitive::Primitive;
+pub use scale::{edge_edge_ccd_scale_invariant, vertex_face_ccd_scale_invariant};
 
 /// Options of one CCD query. Distances are in the units of the coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,16 +103,53 @@ pub struct CcdResult {
     pub output_tolerance: f64,
 }
 
+impl CcdResult {
+    /// The answer "no contact in `[0, t_max]`".
+    pub const MISS: Self = Self {
+        hit: false,
+        toi: f64::INFINITY,
+        output_tolerance: 0.0,
+    };
+
+    /// A possible contact at time `toi`, found with co-domain precision `output_tolerance`.
+    pub fn hit_at(toi: f64, output_tolerance: f64) -> Self {
+        Self {
+            hit: true,
+            toi,
+            output_tolerance,
+        }
+    }
+}
+
 /// Vertex-face CCD: point `p` against triangle `(f0, f1, f2)`; `start = [p, f0, f1, f2]` at
-/// t = 0 and `end` at t = 1. Inputs must be finite and options valid.
+/// t = 0 and `end` at t = 1. Inputs must be finite and options valid (a non-finite input
+/// gives a conservative hit at t = 0).
 pub fn vertex_face_ccd(start: [DVec3; 4], end: [DVec3; 4], options: &CcdOptions) -> CcdResult {
-    let _ = (start, end, options);
-    todo!("CCD helper")
+    ccd(Primitive::VertexFace, start, end, options, Prefilters::ALL)
 }
 
 /// Edge-edge CCD: edge `(a0, a1)` against edge `(b0, b1)`; `start = [a0, a1, b0, b1]` at
-/// t = 0 and `end` at t = 1. Inputs must be finite and options valid.
+/// t = 0 and `end` at t = 1. Inputs must be finite and options valid (a non-finite input
+/// gives a conservative hit at t = 0).
 pub fn edge_edge_ccd(start: [DVec3; 4], end: [DVec3; 4], options: &CcdOptions) -> CcdResult {
-    let _ = (start, end, options);
-    todo!("CCD helper")
+    ccd(Primitive::EdgeEdge, start, end, options, Prefilters::ALL)
+}
+
+/// CCD of either primitive with a choice of pre-filters (for measuring what they save; the
+/// answer is conservative with any choice). Points are ordered as in [`vertex_face_ccd`] and
+/// [`edge_edge_ccd`].
+pub fn ccd(
+    primitive: Primitive,
+    start: [DVec3; 4],
+    end: [DVec3; 4],
+    options: &CcdOptions,
+    prefilters: Prefilters,
+) -> CcdResult {
+    if !start.iter().chain(&end).all(|p| p.is_finite()) {
+        return CcdResult::hit_at(0.0, f64::INFINITY);
+    }
+    if prefilters.separates(primitive, &start, &end, options.min_separation) {
+        return CcdResult::MISS;
+    }
+    search::breadth_first(primitive, &start, &end, options)
 }
