@@ -340,16 +340,6 @@ impl Deformer {
             _ => &[],
         }
     }
-
-    /// Per welded vertex delta scales of the last evaluation (1 = full delta).
-    pub fn delta_scales(&self) -> &[f32] {
-        todo!("core helper")
-    }
-
-    /// Collision events of the last evaluation.
-    pub fn collisions(&self) -> &[crate::sweep::Collision] {
-        todo!("core helper")
-    }
 }
 
 impl Bound {
