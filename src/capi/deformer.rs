@@ -78,15 +78,18 @@ pub unsafe extern "C" fn dm_deformer_create(
                 "desc->positions",
             )?
         };
-        // SAFETY: `face_sizes` is NULL or holds `face_count` sizes.
-        let sizes = unsafe {
-            io::slice(
-                desc.face_sizes,
-                desc.face_count as usize,
-                "desc->face_sizes",
-            )?
+        let sizes = if desc.face_sizes.is_null() {
+            None // every face is a triangle
+        } else {
+            // SAFETY: a non-NULL `face_sizes` holds `face_count` sizes.
+            Some(unsafe {
+                io::slice(
+                    desc.face_sizes,
+                    desc.face_count as usize,
+                    "desc->face_sizes",
+                )?
+            })
         };
-        let sizes = (!desc.face_sizes.is_null()).then_some(sizes);
         let index_count = match sizes {
             Some(sizes) => sizes.iter().map(|&s| s as usize).sum(),
             None => 3 * desc.face_count as usize,

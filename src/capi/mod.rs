@@ -20,3 +20,40 @@ pub mod io;
 pub mod status;
 pub mod types;
 pub mod version;
+
+#[cfg(test)]
+mod tests {
+    /// Every name the header declares carries the library's prefix, so nothing of the Rust API
+    /// leaks into C and nothing can clash with a host's names.
+    #[test]
+    fn header_names_are_prefixed() {
+        let header =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/include/deltamush.h"))
+                .expect("include/deltamush.h is checked in");
+        let prefixed = |name: &str| {
+            name.starts_with("dm_") || name.starts_with("DM_") || name.starts_with("DELTAMUSH_")
+        };
+        let mut names = Vec::new();
+        for line in header.lines() {
+            let words: Vec<&str> = line.split_whitespace().collect();
+            match words.as_slice() {
+                ["#define", name, ..] => names.push(name.to_string()),
+                ["typedef", "struct", name, ..] | ["}", name] => {
+                    names.push(name.trim_end_matches(';').to_string())
+                }
+                [_, ..] if line.ends_with(");") && !line.starts_with(' ') => {
+                    let before_paren = line.split('(').next().unwrap_or("");
+                    let name = before_paren.split_whitespace().last().unwrap_or("");
+                    names.push(name.trim_start_matches('*').to_string());
+                }
+                _ => {}
+            }
+        }
+        assert!(names.len() > 30, "parsed only {} names", names.len());
+        let leaked: Vec<&String> = names.iter().filter(|n| !prefixed(n)).collect();
+        assert!(
+            leaked.is_empty(),
+            "unprefixed names in the header: {leaked:?}"
+        );
+    }
+}
