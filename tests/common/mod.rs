@@ -1,0 +1,250 @@
+//! Helpers shared by the integration tests and the benchmarks: where the shared data lives,
+//! a minimal reader for skinned glb characters (to be replaced by `deltamush::gltf_import`
+//! once it lands), and a generated tube with two bones.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use deltamush::Deformer;
+use deltamush::settings::Settings;
+use deltamush::skinning::Skin;
+use deltamush::topology::{DEFAULT_WELD_TOLERANCE, FaceList};
+use glam::{Mat4, Quat, Vec3};
+
+/// The shared data directory (`<crate>/../shared/data`).
+pub fn data_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data")
+}
+
+/// The path of asset `name` in the shared data.
+pub fn asset(name: &str) -> PathBuf {
+    data_dir().join("assets").join(name)
+}
+
+/// The skinned glb characters of the shared data, smallest first.
+pub const ASSETS: [&str; 6] = [
+    "huesitos.glb",
+    "Fox.glb",
+    "CesiumMan.glb",
+    "BCN_Epileptic.glb",
+    "MakeHuman_female_game_engine.glb",
+    "MakeHuman_female_game_engine_subdiv1.glb",
+];
+
+/// A rest mesh with its skin, as read from a glb file.
+#[derive(Clone, Debug)]
+pub struct Character {
+    /// Rest positions of every vertex of every skinned primitive, concatenated.
+    pub positions: Vec<Vec3>,
+    /// Triangle corners (indices into `positions`).
+    pub indices: Vec<u32>,
+    /// Four joint indices per vertex (JOINTS_0).
+    pub joints: Vec<u32>,
+    /// Four weights per vertex (WEIGHTS_0).
+    pub weights: Vec<f32>,
+    /// Inverse bind matrix of each joint of the skin.
+    pub inverse_bind: Vec<Mat4>,
+    /// World matrix of each joint node in the file's rest (node) transforms.
+    pub joint_world_rest: Vec<Mat4>,
+}
+
+impl Character {
+    /// The joint world matrices of the bind pose (every skinning matrix is the identity).
+    pub fn bind_pose(&self) -> Vec<Mat4> {
+        self.inverse_bind.iter().map(|m| m.inverse()).collect()
+    }
+
+    /// The skin of this character.
+    pub fn skin(&self) -> Skin {
+        Skin::new(
+            self.positions.len(),
+            self.inverse_bind.len(),
+            Some(self.inverse_bind.clone()),
+            4,
+            self.joints.clone(),
+            self.weights.clone(),
+        )
+        .expect("valid skin")
+    }
+
+    /// A deformer with this character's mesh and skin, bound with `settings`.
+    pub fn deformer(&self, settings: &Settings) -> Deformer {
+        let faces = FaceList {
+            sizes: None,
+            indices: &self.indices,
+        };
+        let mut d = Deformer::new(&self.positions, faces, DEFAULT_WELD_TOLERANCE).expect("mesh");
+        d.set_skin(self.skin()).expect("skin");
+        d.bind(settings).expect("bind");
+        d
+    }
+}
+
+/// Reads every primitive of the nodes that use the file's first skin.
+pub fn load_glb(name: &str) -> Character {
+    let bytes = std::fs::read(asset(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let gltf = gltf::Gltf::from_slice(&bytes).expect("glb");
+    let blob = gltf.blob.as_deref();
+    let buffer = |b: gltf::Buffer<'_>| match b.source() {
+        gltf::buffer::Source::Bin => blob,
+        gltf::buffer::Source::Uri(_) => None,
+    };
+    let doc = &gltf.document;
+    let skin = doc.skins().next().expect("a skin");
+    let inverse_bind: Vec<Mat4> = match skin.reader(buffer).read_inverse_bind_matrices() {
+        Some(m) => m.map(|c| Mat4::from_cols_array_2d(&c)).collect(),
+        None => vec![Mat4::IDENTITY; skin.joints().count()],
+    };
+    let world = node_world_matrices(doc);
+    let joint_world_rest = skin.joints().map(|j| world[j.index()]).collect();
+    let mut c = Character {
+        positions: Vec::new(),
+        indices: Vec::new(),
+        joints: Vec::new(),
+        weights: Vec::new(),
+        inverse_bind,
+        joint_world_rest,
+    };
+    let skinned = doc
+        .nodes()
+        .filter(|n| n.skin().is_some_and(|s| s.index() == skin.index()));
+    for mesh in skinned.filter_map(|n| n.mesh()) {
+        for primitive in mesh.primitives() {
+            append_primitive(&mut c, &primitive.reader(buffer));
+        }
+    }
+    c
+}
+
+/// Appends one primitive's positions, triangles and influences.
+fn append_primitive<'a, 's, F>(c: &mut Character, r: &gltf::mesh::Reader<'a, 's, F>)
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let base = c.positions.len() as u32;
+    c.positions
+        .extend(r.read_positions().expect("positions").map(Vec3::from));
+    let count = c.positions.len() as u32 - base;
+    match r.read_indices() {
+        Some(ix) => c.indices.extend(ix.into_u32().map(|i| base + i)),
+        None => c.indices.extend(base..base + count),
+    }
+    let joints = r.read_joints(0).expect("JOINTS_0").into_u16();
+    c.joints.extend(joints.flat_map(|j| j.map(u32::from)));
+    let weights = r.read_weights(0).expect("WEIGHTS_0").into_f32();
+    c.weights.extend(weights.flatten());
+}
+
+/// World matrix of every node, from the scenes' hierarchies.
+fn node_world_matrices(doc: &gltf::Document) -> Vec<Mat4> {
+    let mut world = vec![Mat4::IDENTITY; doc.nodes().count()];
+    let mut stack: Vec<(gltf::Node<'_>, Mat4)> = doc
+        .scenes()
+        .flat_map(|s| s.nodes())
+        .map(|n| (n, Mat4::IDENTITY))
+        .collect();
+    while let Some((node, parent)) = stack.pop() {
+        let m = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        world[node.index()] = m;
+        stack.extend(node.children().map(|c| (c, m)));
+    }
+    world
+}
+
+/// An open tube along z (radius `radius`, height 2, `rings x segments` vertices, quads)
+/// skinned to two bones meeting at z = 1, blended over `blend` on either side of the joint
+/// (0 = rigid). The vertex count is `rings * segments`, like the peers' benchmark scene.
+#[derive(Clone, Debug)]
+pub struct Tube {
+    /// Vertex positions, ring after ring.
+    pub positions: Vec<Vec3>,
+    /// Four corners per quad.
+    pub sizes: Vec<u32>,
+    /// Quad corners.
+    pub indices: Vec<u32>,
+    /// Two bones per vertex (0 and 1).
+    pub joints: Vec<u32>,
+    /// Weights of bones 0 and 1.
+    pub weights: Vec<f32>,
+}
+
+impl Tube {
+    /// Generates the tube.
+    pub fn new(rings: u32, segments: u32, radius: f32, blend: f32) -> Self {
+        let mut positions = Vec::with_capacity((rings * segments) as usize);
+        let (mut joints, mut weights) = (Vec::new(), Vec::new());
+        for r in 0..rings {
+            let z = 2.0 * r as f32 / (rings - 1) as f32;
+            let w1 = if blend > 0.0 {
+                ((z - 1.0) / (2.0 * blend) + 0.5).clamp(0.0, 1.0)
+            } else {
+                f32::from(u8::from(z >= 1.0))
+            };
+            for s in 0..segments {
+                let a = s as f32 * std::f32::consts::TAU / segments as f32;
+                positions.push(Vec3::new(radius * a.cos(), radius * a.sin(), z));
+                joints.extend([0, 1]);
+                weights.extend([1.0 - w1, w1]);
+            }
+        }
+        let mut indices = Vec::with_capacity(4 * (rings * segments) as usize);
+        for r in 0..rings - 1 {
+            for s in 0..segments {
+                let (a, b) = (r * segments + s, r * segments + (s + 1) % segments);
+                indices.extend([a, b, b + segments, a + segments]);
+            }
+        }
+        let sizes = vec![4; indices.len() / 4];
+        Tube {
+            positions,
+            sizes,
+            indices,
+            joints,
+            weights,
+        }
+    }
+
+    /// The faces of the tube.
+    pub fn faces(&self) -> FaceList<'_> {
+        FaceList {
+            sizes: Some(&self.sizes),
+            indices: &self.indices,
+        }
+    }
+
+    /// The two-bone skin (identity inverse bind matrices).
+    pub fn skin(&self) -> Skin {
+        let n = self.positions.len();
+        Skin::new(n, 2, None, 2, self.joints.clone(), self.weights.clone()).expect("skin")
+    }
+
+    /// A deformer for this tube, bound with `settings`.
+    pub fn deformer(&self, settings: &Settings) -> Deformer {
+        let mut d =
+            Deformer::new(&self.positions, self.faces(), DEFAULT_WELD_TOLERANCE).expect("mesh");
+        d.set_skin(self.skin()).expect("skin");
+        d.bind(settings).expect("bind");
+        d
+    }
+}
+
+/// Bone matrices bending the upper bone of a [`Tube`] by `angle` about the x axis through the
+/// joint at z = 1.
+pub fn bend(angle: f32) -> [Mat4; 2] {
+    let joint = Vec3::Z;
+    [
+        Mat4::IDENTITY,
+        Mat4::from_translation(joint)
+            * Mat4::from_quat(Quat::from_rotation_x(angle))
+            * Mat4::from_translation(-joint),
+    ]
+}
+
+/// The largest distance between corresponding points.
+pub fn max_distance(a: &[Vec3], b: &[Vec3]) -> f32 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| p.distance(*q))
+        .fold(0.0, f32::max)
+}
