@@ -103,14 +103,12 @@ impl FrameBuilder {
         }
         let neighbours = &self.neighbor_indices
             [self.neighbor_offsets[v] as usize..self.neighbor_offsets[v + 1] as usize];
-        let normal = normal
-            .try_normalize()
-            .unwrap_or_else(|| fallback_normal(points, here, neighbours));
+        let normal = unit(normal).unwrap_or_else(|| fallback_normal(points, here, neighbours));
         let tangent = neighbours
             .iter()
             .find_map(|&n| {
                 let e = points[n as usize] - here;
-                (e - normal * normal.dot(e)).try_normalize()
+                unit(e - normal * normal.dot(e))
             })
             .unwrap_or_else(|| normal.any_orthonormal_vector());
         Frame {
@@ -139,6 +137,13 @@ impl FrameBuilder {
             }
         });
     }
+}
+
+/// `v` scaled to unit length, or `None` when its length is zero, subnormal or not finite.
+#[inline]
+fn unit(v: Vec3A) -> Option<Vec3A> {
+    let len2 = v.length_squared();
+    (len2 > f32::MIN_POSITIVE && len2.is_finite()).then(|| v * len2.sqrt().recip())
 }
 
 /// A normal for a vertex whose corners cancel out (flat fold, no faces): perpendicular to the

@@ -26,6 +26,7 @@ pub struct SmoothingOperator {
     columns: Vec<u32>,
     weights: Vec<f32>,
     steps: Vec<f32>,
+    uniform: bool,
 }
 
 impl SmoothingOperator {
@@ -44,6 +45,7 @@ impl SmoothingOperator {
             columns: topology.neighbor_indices.clone(),
             weights: normalise_rows(&topology.neighbor_offsets, raw),
             steps,
+            uniform: settings.weights == SmoothingWeights::Uniform,
         })
     }
 
@@ -94,22 +96,37 @@ impl SmoothingOperator {
 
     /// One iteration from `src` into `dst`.
     pub fn iterate(&self, src: &[Vec3A], dst: &mut [Vec3A], parallel: bool) {
+        let uniform = self.uniform;
         for_each_chunk(parallel, dst, |first, chunk| {
-            self.iterate_rows(src, first, chunk)
+            if uniform {
+                self.iterate_rows::<true>(src, first, chunk)
+            } else {
+                self.iterate_rows::<false>(src, first, chunk)
+            }
         });
     }
 
-    /// One iteration of rows `first..first + dst.len()`.
-    fn iterate_rows(&self, src: &[Vec3A], first: usize, dst: &mut [Vec3A]) {
+    /// One iteration of rows `first..first + dst.len()`; `UNIFORM` skips reading the weights
+    /// (all equal to 1 / row length).
+    fn iterate_rows<const UNIFORM: bool>(&self, src: &[Vec3A], first: usize, dst: &mut [Vec3A]) {
         let rows = first..first + dst.len();
         let offsets = self.offsets[first..=rows.end].windows(2);
         let here = src[rows.clone()].iter();
         for (((d, &p), &a), span) in dst.iter_mut().zip(here).zip(&self.steps[rows]).zip(offsets) {
             let range = span[0] as usize..span[1] as usize;
-            let mut average = Vec3A::ZERO;
-            for (&c, &w) in self.columns[range.clone()].iter().zip(&self.weights[range]) {
-                average += w * src[c as usize];
-            }
+            let columns = &self.columns[range.clone()];
+            let average = if UNIFORM {
+                let sum = columns
+                    .iter()
+                    .fold(Vec3A::ZERO, |s, &c| s + src[c as usize]);
+                sum * (1.0 / columns.len().max(1) as f32)
+            } else {
+                let weights = &self.weights[range];
+                columns
+                    .iter()
+                    .zip(weights)
+                    .fold(Vec3A::ZERO, |s, (&c, &w)| s + w * src[c as usize])
+            };
             *d = p + a * (average - p);
         }
     }
