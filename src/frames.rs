@@ -60,28 +60,20 @@ impl FrameBuilder {
     /// Corners of degenerate faces and corners whose neighbours repeat the vertex are skipped.
     pub fn new(topology: &Topology) -> Self {
         let n = topology.vertex_count();
-        let mut lists: Vec<Vec<[u32; 2]>> = vec![Vec::new(); n];
-        for f in 0..topology.face_count() {
-            if !topology.is_face_connected(f) {
-                continue;
-            }
-            let face = topology.face(f);
-            let k = face.len();
-            for (c, &v) in face.iter().enumerate() {
-                let (next, prev) = (face[(c + 1) % k], face[(c + k - 1) % k]);
-                if next != v && prev != v && next != prev {
-                    lists[v as usize].push([next, prev]);
-                }
-            }
+        let mut corner_offsets = vec![0u32; n + 1];
+        for_each_corner(topology, |v, _| corner_offsets[v as usize + 1] += 1);
+        for v in 0..n {
+            corner_offsets[v + 1] += corner_offsets[v];
         }
-        let mut corner_offsets = Vec::with_capacity(n + 1);
-        corner_offsets.push(0u32);
-        for list in &lists {
-            corner_offsets.push(corner_offsets.last().copied().unwrap_or(0) + list.len() as u32);
-        }
+        let mut fill = corner_offsets.clone();
+        let mut corners = vec![[0u32; 2]; corner_offsets[n] as usize];
+        for_each_corner(topology, |v, pair| {
+            corners[fill[v as usize] as usize] = pair;
+            fill[v as usize] += 1;
+        });
         Self {
             corner_offsets,
-            corners: lists.concat(),
+            corners,
             neighbor_offsets: topology.neighbor_offsets.clone(),
             neighbor_indices: topology.neighbor_indices.clone(),
         }
@@ -136,6 +128,20 @@ impl FrameBuilder {
                 *o = (mush[v] + self.frame(mush, v).to_world(d)).into();
             }
         });
+    }
+}
+
+/// Calls `f(vertex, [next, prev])` for every usable polygon corner, face after face.
+fn for_each_corner(topology: &Topology, mut f: impl FnMut(u32, [u32; 2])) {
+    for face in (0..topology.face_count()).filter(|&f| topology.is_face_connected(f)) {
+        let corners = topology.face(face);
+        let k = corners.len();
+        for (c, &v) in corners.iter().enumerate() {
+            let (next, prev) = (corners[(c + 1) % k], corners[(c + k - 1) % k]);
+            if next != v && prev != v && next != prev {
+                f(v, [next, prev]);
+            }
+        }
     }
 }
 

@@ -13,6 +13,7 @@
 //! - An edge counts the polygons using it (not the triangles of the fan triangulation).
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use glam::{DVec3, Vec3};
 
@@ -247,14 +248,13 @@ impl Topology {
     /// Unique edges with their face counts, and non-manifold vertices from the fans of faces
     /// around each vertex (corners joined through shared edges, with a union-find).
     fn build_edges_and_fans(&mut self) {
-        let mut uses = self.edge_uses();
-        uses.sort_unstable();
+        let mut uses = sort_by_edge(self.edge_uses(), self.vertex_count());
         uses.dedup_by(|a, b| a.key == b.key && a.face == b.face);
         let mut fans = UnionFind::new(self.face_vertices.len());
         let mut start = 0;
         while start < uses.len() {
             let key = uses[start].key;
-            let end = start + uses[start..].partition_point(|u| u.key == key);
+            let end = start + uses[start..].iter().take_while(|u| u.key == key).count();
             let edge = self.edges.len() as u32;
             self.edges.push([(key >> 32) as u32, key as u32]);
             let count = (end - start) as u32;
@@ -389,6 +389,29 @@ impl Topology {
     }
 }
 
+/// Sorts edge uses by (edge, face): a counting sort on the lower vertex, then a sort of each
+/// (short) bucket.
+fn sort_by_edge(uses: Vec<EdgeUse>, vertex_count: usize) -> Vec<EdgeUse> {
+    let mut starts = vec![0usize; vertex_count + 1];
+    for u in &uses {
+        starts[(u.key >> 32) as usize + 1] += 1;
+    }
+    for v in 0..vertex_count {
+        starts[v + 1] += starts[v];
+    }
+    let mut fill = starts.clone();
+    let mut sorted = uses.clone();
+    for u in uses {
+        let slot = &mut fill[(u.key >> 32) as usize];
+        sorted[*slot] = u;
+        *slot += 1;
+    }
+    for span in starts.windows(2) {
+        sorted[span[0]..span[1]].sort_unstable();
+    }
+    sorted
+}
+
 /// Whether a polygon has at least 3 distinct vertices.
 fn distinct_count_at_least_3(corners: &[u32]) -> bool {
     let Some(&a) = corners.first() else {
@@ -489,7 +512,8 @@ fn weld(positions: &[Vec3], weld_tolerance: f32) -> (Vec<u32>, Vec<u32>) {
 
 /// Welds exact duplicates (`-0.0` equals `0.0`).
 fn weld_exact(positions: &[Vec3]) -> (Vec<u32>, Vec<u32>) {
-    let mut first: HashMap<[u32; 3], u32> = HashMap::with_capacity(positions.len());
+    let mut first: FastMap<[u32; 3], u32> = FastMap::default();
+    first.reserve(positions.len());
     let mut map = Vec::with_capacity(positions.len());
     let mut reps = Vec::new();
     for (i, p) in positions.iter().enumerate() {
@@ -504,39 +528,79 @@ fn weld_exact(positions: &[Vec3]) -> (Vec<u32>, Vec<u32>) {
 }
 
 /// Welds vertices within `radius` of an earlier representative, using a grid of cell size
-/// `radius` so only the 27 cells around a vertex need looking at.
+/// `radius` so only the 27 cells around a vertex need looking at. Each cell holds a chain of
+/// representatives (`heads` -> `next`), so no cell allocates.
 fn weld_within(positions: &[Vec3], radius: f32) -> (Vec<u32>, Vec<u32>) {
+    const END: u32 = u32::MAX;
     let cell_of = |p: Vec3| -> [i64; 3] { (p / radius).floor().to_array().map(|c| c as i64) };
-    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::with_capacity(positions.len());
+    let mut heads: FastMap<[i64; 3], u32> = FastMap::default();
+    heads.reserve(positions.len());
+    let mut next: Vec<u32> = Vec::new();
     let mut map = Vec::with_capacity(positions.len());
     let mut reps: Vec<u32> = Vec::new();
     let r2 = radius * radius;
     for (i, &p) in positions.iter().enumerate() {
         let c = cell_of(p);
-        let mut best: Option<u32> = None;
+        let mut best = END;
         for dz in -1..=1 {
             for dy in -1..=1 {
                 for dx in -1..=1 {
                     let key = [c[0] + dx, c[1] + dy, c[2] + dz];
-                    let Some(ids) = grid.get(&key) else { continue };
-                    for &id in ids {
+                    let mut id = heads.get(&key).copied().unwrap_or(END);
+                    while id != END {
                         let q = positions[reps[id as usize] as usize];
-                        if q.distance_squared(p) <= r2 && best.is_none_or(|b| id < b) {
-                            best = Some(id);
+                        if id < best && q.distance_squared(p) <= r2 {
+                            best = id;
                         }
+                        id = next[id as usize];
                     }
                 }
             }
         }
-        let id = best.unwrap_or_else(|| {
+        if best == END {
+            best = reps.len() as u32;
             reps.push(i as u32);
-            let id = (reps.len() - 1) as u32;
-            grid.entry(c).or_default().push(id);
-            id
-        });
-        map.push(id);
+            let head = heads.entry(c).or_insert(END);
+            next.push(*head);
+            *head = best;
+        }
+        map.push(best);
     }
     (map, reps)
+}
+
+/// A hash map with a cheap multiplicative hash: the keys here are small integer arrays built
+/// from the input, and only lookups (never iteration order) affect the results.
+type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<MixHasher>>;
+
+/// Multiply-rotate hashing of the written words (not DoS resistant; not needed here).
+#[derive(Default)]
+struct MixHasher(u64);
+
+impl Hasher for MixHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u64(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn write_u32(&mut self, word: u32) {
+        self.write_u64(u64::from(word));
+    }
+
+    fn write_i64(&mut self, word: i64) {
+        self.write_u64(word as u64);
+    }
 }
 
 /// Union-find over `u32` ids with path halving and union by lower root.
