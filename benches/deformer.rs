@@ -28,12 +28,7 @@ struct Scene {
 impl Scene {
     fn character() -> Self {
         let c = load_glb("MakeHuman_female_game_engine_subdiv1.glb");
-        let pose = c
-            .bind_pose()
-            .iter()
-            .enumerate()
-            .map(|(j, m)| *m * Mat4::from_rotation_y(0.3 * (j % 2) as f32))
-            .collect();
+        let pose = c.bent_pose(0.3);
         Scene {
             name: "makehuman_53k",
             skin: c.skin(),

@@ -36,13 +36,7 @@ fn zero_iterations_equal_plain_skinning_in_a_bent_pose() {
     for name in ["Fox.glb", "CesiumMan.glb", "BCN_Epileptic.glb"] {
         let c = load_glb(name);
         let diag = bbox_diagonal(&c.positions);
-        // Rotate every other joint a little about its own origin: a pose far from the bind.
-        let pose: Vec<Mat4> = c
-            .bind_pose()
-            .iter()
-            .enumerate()
-            .map(|(j, m)| *m * Mat4::from_rotation_y(0.3 * (j % 2) as f32))
-            .collect();
+        let pose = c.bent_pose(0.3);
         let mut d = c.deformer(&settings(SmoothingWeights::Uniform, 0));
         let (mut mush, mut plain) = (
             vec![Vec3::NAN; c.positions.len()],

@@ -54,6 +54,13 @@ impl Character {
         self.inverse_bind.iter().map(|m| m.inverse()).collect()
     }
 
+    /// A pose far from the bind pose: every other joint turned by `angle` about its own y axis.
+    pub fn bent_pose(&self, angle: f32) -> Vec<Mat4> {
+        let bind = self.bind_pose();
+        let turn = |j: usize| Mat4::from_rotation_y(angle * (j % 2) as f32);
+        bind.iter().enumerate().map(|(j, m)| *m * turn(j)).collect()
+    }
+
     /// The skin of this character.
     pub fn skin(&self) -> Skin {
         Skin::new(
