@@ -30,6 +30,7 @@ pub mod search;
 pub use prefilter::Prefilters;
 pub use primitive::Primitive;
 pub use scale::{edge_edge_ccd_scale_invariant, vertex_face_ccd_scale_invariant};
+pub use search::SearchOrder;
 
 /// Options of one CCD query. Distances are in the units of the coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,6 +104,38 @@ pub struct CcdResult {
     pub output_tolerance: f64,
 }
 
+/// How a query is answered: which pre-filters run and in which order the search visits
+/// boxes. Every method is conservative; they differ in speed, false positives and how close
+/// the time of impact is to the true one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Method {
+    /// Tests that may prove the pair separated before the search.
+    pub prefilters: Prefilters,
+    /// Box order of the root finder.
+    pub order: SearchOrder,
+}
+
+impl Method {
+    /// Plain Tight-Inclusion: no pre-filter, breadth-first search.
+    pub const TIGHT_INCLUSION: Self = Self {
+        prefilters: Prefilters::NONE,
+        order: SearchOrder::BreadthFirst,
+    };
+
+    /// The default of [`vertex_face_ccd`] and [`edge_edge_ccd`]: every pre-filter and the
+    /// earliest-first search.
+    pub const DEFAULT: Self = Self {
+        prefilters: Prefilters::ALL,
+        order: SearchOrder::EarliestFirst,
+    };
+}
+
+impl Default for Method {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
 impl CcdResult {
     /// The answer "no contact in `[0, t_max]`".
     pub const MISS: Self = Self {
@@ -125,31 +158,32 @@ impl CcdResult {
 /// t = 0 and `end` at t = 1. Inputs must be finite and options valid (a non-finite input
 /// gives a conservative hit at t = 0).
 pub fn vertex_face_ccd(start: [DVec3; 4], end: [DVec3; 4], options: &CcdOptions) -> CcdResult {
-    ccd(Primitive::VertexFace, start, end, options, Prefilters::ALL)
+    ccd(Primitive::VertexFace, start, end, options, Method::DEFAULT)
 }
 
 /// Edge-edge CCD: edge `(a0, a1)` against edge `(b0, b1)`; `start = [a0, a1, b0, b1]` at
 /// t = 0 and `end` at t = 1. Inputs must be finite and options valid (a non-finite input
 /// gives a conservative hit at t = 0).
 pub fn edge_edge_ccd(start: [DVec3; 4], end: [DVec3; 4], options: &CcdOptions) -> CcdResult {
-    ccd(Primitive::EdgeEdge, start, end, options, Prefilters::ALL)
+    ccd(Primitive::EdgeEdge, start, end, options, Method::DEFAULT)
 }
 
-/// CCD of either primitive with a choice of pre-filters (for measuring what they save; the
-/// answer is conservative with any choice). Points are ordered as in [`vertex_face_ccd`] and
+/// CCD of either primitive with a choice of [`Method`] (for measuring what each part saves;
+/// the answer is conservative with any choice). Points are ordered as in [`vertex_face_ccd`] and
 /// [`edge_edge_ccd`].
 pub fn ccd(
     primitive: Primitive,
     start: [DVec3; 4],
     end: [DVec3; 4],
     options: &CcdOptions,
-    prefilters: Prefilters,
+    method: Method,
 ) -> CcdResult {
     if !start.iter().chain(&end).all(|p| p.is_finite()) {
         return CcdResult::hit_at(0.0, f64::INFINITY);
     }
+    let prefilters = method.prefilters;
     if prefilters.separates(primitive, &start, &end, options.min_separation) {
         return CcdResult::MISS;
     }
-    search::breadth_first(primitive, &start, &end, options)
+    search::find_root(primitive, &start, &end, options, method.order)
 }

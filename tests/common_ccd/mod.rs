@@ -40,10 +40,20 @@ pub fn data_dir() -> PathBuf {
 
 /// The exact f64 value of `num / den` where `den` is a power of two (up to 2^112).
 pub fn parse_rational(num: &str, den: &str) -> f64 {
-    let n: i64 = num.parse().unwrap_or_else(|_| panic!("bad numerator {num}"));
-    let d: u128 = den.parse().unwrap_or_else(|_| panic!("bad denominator {den}"));
-    assert!(d.is_power_of_two(), "denominator {den} is not a power of two");
-    assert!(n.unsigned_abs() < 1 << 53, "numerator {num} has more than 53 bits");
+    let n: i64 = num
+        .parse()
+        .unwrap_or_else(|_| panic!("bad numerator {num}"));
+    let d: u128 = den
+        .parse()
+        .unwrap_or_else(|_| panic!("bad denominator {den}"));
+    assert!(
+        d.is_power_of_two(),
+        "denominator {den} is not a power of two"
+    );
+    assert!(
+        n.unsigned_abs() < 1 << 53,
+        "numerator {num} has more than 53 bits"
+    );
     let k = d.trailing_zeros() as u64;
     // 2^-k exactly, from its bits (k <= 112 keeps it normal).
     n as f64 * f64::from_bits((1023 - k) << 52)
@@ -57,7 +67,12 @@ pub fn read_queries(path: &Path, primitive: Primitive) -> Vec<Query> {
         .filter(|l| !l.is_empty() && !l.starts_with('#'))
         .map(parse_row)
         .collect();
-    assert_eq!(rows.len() % 8, 0, "{}: not 8 lines per query", path.display());
+    assert_eq!(
+        rows.len() % 8,
+        0,
+        "{}: not 8 lines per query",
+        path.display()
+    );
     rows.chunks_exact(8)
         .map(|q| {
             assert!(q.iter().all(|r| r.1 == q[0].1), "mixed ground truth");
@@ -133,7 +148,8 @@ pub fn read_toi_hi(path: &Path) -> Vec<f64> {
         .skip(1)
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            f[3].parse::<f64>().unwrap_or_else(|_| panic!("bad toi_hi in {l}"))
+            f[3].parse::<f64>()
+                .unwrap_or_else(|_| panic!("bad toi_hi in {l}"))
         })
         .collect()
 }
@@ -156,7 +172,10 @@ pub fn read_ply_vertices(path: &Path) -> Vec<DVec3> {
         .expect("PLY without end_header")
         + marker.len();
     let header = String::from_utf8_lossy(&bytes[..body]);
-    assert!(header.contains("format binary_little_endian 1.0"), "not binary LE PLY");
+    assert!(
+        header.contains("format binary_little_endian 1.0"),
+        "not binary LE PLY"
+    );
     let (count, stride) = vertex_layout(&header);
     (0..count)
         .map(|i| {
@@ -172,22 +191,38 @@ pub fn read_ply_vertices(path: &Path) -> Vec<DVec3> {
 /// Vertex count and record size of the PLY vertex element (x, y, z must be its first three
 /// properties, all `double`).
 fn vertex_layout(header: &str) -> (usize, usize) {
-    let mut lines = header.lines().skip_while(|l| !l.starts_with("element vertex"));
+    let mut lines = header
+        .lines()
+        .skip_while(|l| !l.starts_with("element vertex"));
     let count = lines.next().expect("no vertex element")["element vertex".len()..]
         .trim()
         .parse()
         .unwrap();
     let props: Vec<&str> = lines.take_while(|l| l.starts_with("property")).collect();
-    let names: Vec<&str> = props.iter().map(|l| l.split_whitespace().last().unwrap()).collect();
-    assert_eq!(&names[..3], &["x", "y", "z"], "unexpected vertex properties");
+    let names: Vec<&str> = props
+        .iter()
+        .map(|l| l.split_whitespace().last().unwrap())
+        .collect();
+    assert_eq!(
+        &names[..3],
+        &["x", "y", "z"],
+        "unexpected vertex properties"
+    );
     let size = |ty: &str| match ty {
         "double" | "float64" => 8,
         "float" | "float32" | "int" | "int32" | "uint" | "uint32" => 4,
         "short" | "int16" | "ushort" | "uint16" => 2,
         _ => 1,
     };
-    assert!(props[..3].iter().all(|l| size(l.split_whitespace().nth(1).unwrap()) == 8));
-    let stride = props.iter().map(|l| size(l.split_whitespace().nth(1).unwrap())).sum();
+    assert!(
+        props[..3]
+            .iter()
+            .all(|l| size(l.split_whitespace().nth(1).unwrap()) == 8)
+    );
+    let stride = props
+        .iter()
+        .map(|l| size(l.split_whitespace().nth(1).unwrap()))
+        .sum();
     (count, stride)
 }
 

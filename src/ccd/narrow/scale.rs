@@ -8,7 +8,7 @@
 
 use glam::DVec3;
 
-use super::{CcdOptions, CcdResult, Prefilters, Primitive, ccd};
+use super::{CcdOptions, CcdResult, Method, Primitive, ccd};
 
 /// The power of two `2^k` that brings the largest absolute coordinate of the points into
 /// `[1/2, 1)` (1 when the largest is 0, subnormal or not finite).
@@ -63,7 +63,7 @@ fn scaled_ccd(
         start.map(|p| p * s),
         end.map(|p| p * s),
         &scaled,
-        Prefilters::ALL,
+        Method::DEFAULT,
     );
     result.output_tolerance /= s;
     result

@@ -1,9 +1,24 @@
-//! Tight-Inclusion's breadth-first root finder over `[0, 1]^3` (notes section 1.6).
+//! The root finders over `[0, 1]^3`: Tight-Inclusion's breadth-first search (notes section
+//! 1.6) and an earliest-first search that gives the same hit/miss answer with fewer boxes.
 //!
-//! Boxes are processed level by level (a level is the number of bisections), each level in
-//! increasing `t.lower`. All boxes of one level have the same widths, so the first box of a
-//! level that may hold a contact has the smallest `t.lower` of everything not yet excluded:
-//! every answer returns that value, which is why the time of impact is never late.
+//! Both bisect boxes the same way (the split axis depends only on the box widths), discard a
+//! box only when its inclusion excludes 0, and stop at a *terminal* box: one that may hold a
+//! contact and is small enough in co-domain (`true_tol <= tolerance`), lies wholly inside the
+//! slack (`box_in`), or is small enough in domain. Without the iteration cap both answer
+//! "hit" exactly when the bisection tree has a terminal box; they differ in the order they
+//! visit it, hence in the time of impact they return and in how many boxes they test.
+//!
+//! - Breadth-first: level by level (a level is the number of bisections), each level in
+//!   increasing `t.lower`. All boxes of a level have the same widths, so the first box of a
+//!   level that may hold a contact has the smallest `t.lower` of everything not yet excluded:
+//!   every answer returns that value, which is why the time of impact is never late.
+//! - Earliest-first: a priority queue on `t.lower` (deeper boxes first on ties). The popped box
+//!   always has the smallest `t.lower` of the frontier, so its `t.lower` is a lower bound of
+//!   the earliest contact, and the first terminal box ends the search. Resting and sliding
+//!   contacts (a continuum of roots) end after one descent instead of a whole level.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
 
 use glam::DVec3;
 
@@ -12,12 +27,23 @@ use super::inclusion::{BoxTest, Motion, ParamBox, all_le};
 use super::primitive::Primitive;
 use super::{CcdOptions, CcdResult};
 
+/// The order in which the root finder visits boxes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SearchOrder {
+    /// Tight-Inclusion's level-by-level search with its per-level bookkeeping.
+    BreadthFirst,
+    /// Smallest `t.lower` first, deeper first on ties (the default: same answers without the
+    /// cap, fewer boxes on hits).
+    EarliestFirst,
+}
+
 /// Runs the search for the query `start -> end` and returns its conservative answer.
-pub fn breadth_first(
+pub fn find_root(
     primitive: Primitive,
     start: &[DVec3; 4],
     end: &[DVec3; 4],
     options: &CcdOptions,
+    order: SearchOrder,
 ) -> CcdResult {
     let eps = numerical_error(primitive, start, end, options.min_separation);
     let search = Search {
@@ -26,7 +52,41 @@ pub fn breadth_first(
         domain_tolerance: parameter_tolerances(primitive, start, end, options.tolerance),
         options: *options,
     };
-    search.run()
+    match order {
+        SearchOrder::BreadthFirst => search.breadth_first(),
+        SearchOrder::EarliestFirst => search.earliest_first(),
+    }
+}
+
+/// A box waiting in the earliest-first queue, ordered so the max-heap pops the smallest
+/// `t.lower`, then the deepest level.
+struct Pending {
+    b: ParamBox,
+    level: u32,
+}
+
+impl PartialEq for Pending {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for Pending {}
+
+impl PartialOrd for Pending {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Pending {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .b
+            .t_lower()
+            .total_cmp(&self.b.t_lower())
+            .then(self.level.cmp(&other.level))
+    }
 }
 
 /// The fixed data of one search.
@@ -60,7 +120,39 @@ enum Step {
 }
 
 impl Search {
-    fn run(&self) -> CcdResult {
+    /// Earliest-first search: stops at the first terminal box, the iteration cap, or a box
+    /// that cannot be bisected, always at the smallest `t.lower` not yet excluded.
+    fn earliest_first(&self) -> CcdResult {
+        let mut queue = BinaryHeap::from([Pending {
+            b: ParamBox::UNIT,
+            level: 0,
+        }]);
+        let mut children = Vec::with_capacity(2);
+        let mut refine = 0_u64;
+        let cap = self.options.max_iterations;
+        while let Some(Pending { b, level }) = queue.pop() {
+            refine += 1;
+            let test = self.motion.test(&b, self.slack);
+            if !test.zero_in {
+                continue;
+            }
+            let precision = test.true_tol.max_element().max(self.options.tolerance);
+            let terminal = test.within(self.options.tolerance)
+                || test.box_in
+                || all_le(b.widths(), self.domain_tolerance);
+            if terminal || (cap > 0 && refine > cap) || !self.split(&b, &mut children) {
+                return CcdResult::hit_at(b.t_lower(), precision);
+            }
+            queue.extend(children.drain(..).map(|b| Pending {
+                b,
+                level: level + 1,
+            }));
+        }
+        CcdResult::MISS
+    }
+
+    /// Tight-Inclusion's breadth-first search, with its per-level bookkeeping.
+    fn breadth_first(&self) -> CcdResult {
         let mut state = State {
             refine: 0,
             toi_skip: f64::INFINITY,
@@ -179,19 +271,38 @@ mod tests {
         (start, end)
     }
 
+    const ORDERS: [SearchOrder; 2] = [SearchOrder::BreadthFirst, SearchOrder::EarliestFirst];
+
+    fn solve(
+        start: &[DVec3; 4],
+        end: &[DVec3; 4],
+        o: &CcdOptions,
+        order: SearchOrder,
+    ) -> CcdResult {
+        find_root(Primitive::VertexFace, start, end, o, order)
+    }
+
     #[test]
     fn point_through_triangle_hits_no_later_than_the_crossing() {
         let (start, end) = falling_point(1.0);
-        let r = breadth_first(Primitive::VertexFace, &start, &end, &CcdOptions::default());
-        assert!(r.hit);
-        assert!(r.toi <= 0.5 && r.toi > 0.5 - 1e-5, "toi = {}", r.toi);
+        for order in ORDERS {
+            let r = solve(&start, &end, &CcdOptions::default(), order);
+            assert!(r.hit);
+            assert!(
+                r.toi <= 0.5 && r.toi > 0.5 - 1e-5,
+                "{order:?}: toi = {}",
+                r.toi
+            );
+        }
     }
 
     #[test]
     fn point_stopping_short_of_the_triangle_misses() {
         let (start, end) = falling_point(2.5);
-        let r = breadth_first(Primitive::VertexFace, &start, &end, &CcdOptions::default());
-        assert_eq!(r, CcdResult::MISS);
+        for order in ORDERS {
+            let r = solve(&start, &end, &CcdOptions::default(), order);
+            assert_eq!(r, CcdResult::MISS, "{order:?}");
+        }
     }
 
     #[test]
@@ -201,12 +312,14 @@ mod tests {
             t_max: 0.25,
             ..CcdOptions::default()
         };
-        assert!(!breadth_first(Primitive::VertexFace, &start, &end, &early).hit);
         let capped = CcdOptions {
             max_iterations: 5,
             ..CcdOptions::default()
         };
-        let r = breadth_first(Primitive::VertexFace, &start, &end, &capped);
-        assert!(r.hit && r.toi <= 0.5 && r.output_tolerance > capped.tolerance);
+        for order in ORDERS {
+            assert!(!solve(&start, &end, &early, order).hit, "{order:?}");
+            let r = solve(&start, &end, &capped, order);
+            assert!(r.hit && r.toi <= 0.5 && r.output_tolerance > capped.tolerance);
+        }
     }
 }

@@ -1,0 +1,164 @@
+//! Queries per second and false negatives/positives of the CCD narrow phase on every folder of
+//! `../shared/data/ccd-queries`, single thread and all threads.
+//!
+//! `cargo run --release --example ccd_throughput -- [--tolerance X] [--max-iterations N]
+//! [--min-separation X] [--method default|tight-inclusion] [--repeat R] [--tsv]`
+//!
+//! Each timing is the median of `R` runs (default 3). `--tsv` prints tab-separated rows for
+//! `benches/ipctk_compare.py`.
+
+#[path = "../tests/common_ccd/mod.rs"]
+mod common_ccd;
+
+use std::time::Instant;
+
+use common_ccd::{Query, QueryFile, all_query_files};
+use deltamush::ccd::narrow::{CcdOptions, Method, ccd};
+use rayon::prelude::*;
+
+/// Command-line settings.
+struct Args {
+    options: CcdOptions,
+    method: Method,
+    repeat: usize,
+    tsv: bool,
+}
+
+fn parse_args() -> Args {
+    let mut args = Args {
+        options: CcdOptions::default(),
+        method: Method::DEFAULT,
+        repeat: 3,
+        tsv: false,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        let mut value = || it.next().unwrap_or_else(|| panic!("{flag} needs a value"));
+        match flag.as_str() {
+            "--tolerance" => args.options.tolerance = value().parse().unwrap(),
+            "--max-iterations" => args.options.max_iterations = value().parse().unwrap(),
+            "--min-separation" => args.options.min_separation = value().parse().unwrap(),
+            "--repeat" => args.repeat = value().parse().unwrap(),
+            "--method" => {
+                args.method = match value().as_str() {
+                    "tight-inclusion" => Method::TIGHT_INCLUSION,
+                    "default" => Method::DEFAULT,
+                    other => panic!("unknown method {other} (default | tight-inclusion)"),
+                }
+            }
+            "--tsv" => args.tsv = true,
+            other => panic!("unknown argument {other}"),
+        }
+    }
+    args.options.validate().expect("invalid CCD options");
+    args
+}
+
+/// The answers of one folder and how long they took.
+struct Measured {
+    folder: String,
+    queries: usize,
+    false_negatives: usize,
+    false_positives: usize,
+    single_qps: f64,
+    parallel_qps: f64,
+}
+
+fn answer(q: &Query, args: &Args) -> bool {
+    ccd(q.primitive, q.start, q.end, &args.options, args.method).hit
+}
+
+/// Median wall time in seconds of `repeat` runs of `f`.
+fn median_seconds(repeat: usize, mut f: impl FnMut()) -> f64 {
+    let mut times: Vec<f64> = (0..repeat.max(1))
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
+
+fn measure(folder: &str, queries: &[Query], args: &Args) -> Measured {
+    let hits: Vec<bool> = queries.iter().map(|q| answer(q, args)).collect();
+    let single = median_seconds(args.repeat, || {
+        std::hint::black_box(queries.iter().filter(|q| answer(q, args)).count());
+    });
+    let parallel = median_seconds(args.repeat, || {
+        std::hint::black_box(queries.par_iter().filter(|q| answer(q, args)).count());
+    });
+    let n = queries.len();
+    Measured {
+        folder: folder.to_string(),
+        queries: n,
+        false_negatives: (0..n).filter(|&i| queries[i].truth && !hits[i]).count(),
+        false_positives: (0..n).filter(|&i| !queries[i].truth && hits[i]).count(),
+        single_qps: n as f64 / single,
+        parallel_qps: n as f64 / parallel,
+    }
+}
+
+/// The queries grouped by folder, in path order.
+fn by_folder(files: Vec<QueryFile>) -> Vec<(String, Vec<Query>)> {
+    let mut groups: Vec<(String, Vec<Query>)> = Vec::new();
+    for f in files {
+        match groups.last_mut() {
+            Some((name, qs)) if *name == f.folder => qs.extend(f.queries),
+            _ => groups.push((f.folder, f.queries)),
+        }
+    }
+    groups
+}
+
+fn main() {
+    let args = parse_args();
+    let groups = by_folder(all_query_files());
+    if !args.tsv {
+        println!(
+            "options: {:?}, method: {:?}, threads: {}, median of {}",
+            args.options,
+            args.method,
+            rayon::current_num_threads(),
+            args.repeat
+        );
+        println!(
+            "{:<52} {:>7} {:>4} {:>5} {:>12} {:>12}",
+            "folder", "queries", "FN", "FP", "q/s 1 thread", "q/s all"
+        );
+    }
+    let mut total = (0, 0, 0, 0.0, 0.0);
+    for (folder, queries) in &groups {
+        let m = measure(folder, queries, &args);
+        total.0 += m.queries;
+        total.1 += m.false_negatives;
+        total.2 += m.false_positives;
+        total.3 += m.queries as f64 / m.single_qps;
+        total.4 += m.queries as f64 / m.parallel_qps;
+        print_row(&m, args.tsv);
+    }
+    let all = Measured {
+        folder: "all".into(),
+        queries: total.0,
+        false_negatives: total.1,
+        false_positives: total.2,
+        single_qps: total.0 as f64 / total.3,
+        parallel_qps: total.0 as f64 / total.4,
+    };
+    print_row(&all, args.tsv);
+}
+
+fn print_row(m: &Measured, tsv: bool) {
+    if tsv {
+        println!(
+            "{}\t{}\t{}\t{}\t{:.1}\t{:.1}",
+            m.folder, m.queries, m.false_negatives, m.false_positives, m.single_qps, m.parallel_qps
+        );
+    } else {
+        println!(
+            "{:<52} {:>7} {:>4} {:>5} {:>12.0} {:>12.0}",
+            m.folder, m.queries, m.false_negatives, m.false_positives, m.single_qps, m.parallel_qps
+        );
+    }
+}
