@@ -27,6 +27,7 @@ use super::inclusion::{BoxTest, Motion, ParamBox, all_le};
 use super::primitive::Primitive;
 use super::{CcdOptions, CcdResult};
 
+thread_local! { pub static REFINE: std::cell::Cell<u64> = const { std::cell::Cell::new(0) }; }
 /// The order in which the root finder visits boxes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SearchOrder {
@@ -123,14 +124,15 @@ impl Search {
     /// Earliest-first search: stops at the first terminal box, the iteration cap, or a box
     /// that cannot be bisected, always at the smallest `t.lower` not yet excluded.
     fn earliest_first(&self) -> CcdResult {
-        let mut queue = BinaryHeap::from([Pending {
-            b: ParamBox::UNIT,
-            level: 0,
-        }]);
+        let mut queue = BinaryHeap::new();
         let mut children = Vec::with_capacity(2);
         let mut refine = 0_u64;
         let cap = self.options.max_iterations;
-        while let Some(Pending { b, level }) = queue.pop() {
+        let mut current = Some(Pending {
+            b: ParamBox::UNIT,
+            level: 0,
+        });
+        while let Some(Pending { b, level }) = current.take().or_else(|| queue.pop()) {
             refine += 1;
             let test = self.motion.test(&b, self.slack);
             if !test.zero_in {
@@ -143,10 +145,19 @@ impl Search {
             if terminal || (cap > 0 && refine > cap) || !self.split(&b, &mut children) {
                 return CcdResult::hit_at(b.t_lower(), precision);
             }
-            queue.extend(children.drain(..).map(|b| Pending {
-                b,
-                level: level + 1,
-            }));
+            // A half that keeps the parent's t.lower is one level deeper, so it would be popped
+            // next: go on with it directly and queue only the other half.
+            for child in children.drain(..) {
+                let pending = Pending {
+                    b: child,
+                    level: level + 1,
+                };
+                if current.is_none() && child.t_lower() == b.t_lower() {
+                    current = Some(pending);
+                } else {
+                    queue.push(pending);
+                }
+            }
         }
         CcdResult::MISS
     }
