@@ -2,12 +2,15 @@
 """Side-by-side CCD throughput: deltamush's narrow phase against Tight-Inclusion as the PyPI
 package ipctk ships it, on every folder of ../shared/data/ccd-queries, same options.
 
-Run through benches/ipctk_compare.sh (it makes the venv and measures ours in the same run).
-    python benches/ipctk_compare.py --ours ours.tsv [--tolerance 1e-6] [--max-iterations 1000000]
-`ours.tsv` is the output of `cargo run --release --example ccd_throughput -- --tsv`.
+Run through benches/ipctk_compare.sh (it makes the venv and builds ours).
+    python benches/ipctk_compare.py --ours target/release/examples/ccd_throughput \
+        [--tolerance 1e-6] [--max-iterations 1000000] [--repeat 3]
+Each folder is measured with ipctk and right after with ours (the ccd_throughput example,
+`--only FOLDER --tsv`), so both see the same machine load.
 """
 import argparse
 import pathlib
+import subprocess
 import time
 from fractions import Fraction
 
@@ -57,14 +60,17 @@ def measure(kind, queries, args):
     return fn, fp, len(queries) / seconds, seconds
 
 
-def read_ours(path):
-    """Rows folder -> (queries, FN, FP, q/s one thread, q/s all threads) of ccd_throughput."""
-    ours = {}
-    for line in pathlib.Path(path).read_text().splitlines():
+def run_ours(name, args):
+    """(queries, FN, FP, q/s one thread, q/s all threads) of ours on one folder."""
+    cmd = [args.ours, "--tsv", "--only", name, "--repeat", str(args.repeat),
+           "--tolerance", str(args.tolerance), "--max-iterations", str(args.max_iterations),
+           "--min-separation", str(args.min_separation)]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    for line in out.splitlines():
         f = line.split("\t")
-        if len(f) == 6:
-            ours[f[0]] = (int(f[1]), int(f[2]), int(f[3]), float(f[4]), float(f[5]))
-    return ours
+        if f[0] == name:
+            return (int(f[1]), int(f[2]), int(f[3]), float(f[4]), float(f[5]))
+    return None
 
 
 def row(name, n, fn, fp, qps, o):
@@ -80,9 +86,8 @@ def main():
     ap.add_argument("--tolerance", type=float, default=1e-6)
     ap.add_argument("--max-iterations", type=int, default=1_000_000)
     ap.add_argument("--min-separation", type=float, default=0.0)
-    ap.add_argument("--repeat", type=int, default=1, help="ignored (ours only)")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of ours per timing (median)")
     args = ap.parse_args()
-    ours = read_ours(args.ours)
     print(f"ipctk {getattr(ipctk, '__version__', '?')}, tolerance {args.tolerance}, "
           f"max_iterations {args.max_iterations}, min separation {args.min_separation}")
     header = (f"| {'folder':<50} | {'queries':>7} | {'ipctk FN':>8} | {'ipctk FP':>8} | "
@@ -91,12 +96,18 @@ def main():
     print(header)
     print("|" + "|".join("-" * len(c) for c in header.split("|")[1:-1]) + "|")
     total = [0, 0, 0, 0.0]
+    ours_total = [0, 0, 0, 0.0, 0.0]
     for name, kind, files in folders():
         queries = [q for f in files for q in read_queries(f)]
         fn, fp, qps, seconds = measure(kind, queries, args)
         total = [total[0] + len(queries), total[1] + fn, total[2] + fp, total[3] + seconds]
-        row(name, len(queries), fn, fp, qps, ours.get(name))
-    row("all", total[0], total[1], total[2], total[0] / total[3], ours.get("all"))
+        o = run_ours(name, args)
+        ours_total = [ours_total[0] + o[0], ours_total[1] + o[1], ours_total[2] + o[2],
+                      ours_total[3] + o[0] / o[3], ours_total[4] + o[0] / o[4]]
+        row(name, len(queries), fn, fp, qps, o)
+    n = ours_total[0]
+    row("all", total[0], total[1], total[2], total[0] / total[3],
+        (n, ours_total[1], ours_total[2], n / ours_total[3], n / ours_total[4]))
 
 
 if __name__ == "__main__":

@@ -10,6 +10,4 @@ if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import ipctk" 2>/dev/
     "$venv/bin/pip" install --quiet ipctk numpy
 fi
 cargo build --release --quiet --example ccd_throughput
-ours=target/ccd_throughput_ours.tsv
-target/release/examples/ccd_throughput --tsv "$@" > "$ours"
-"$venv/bin/python" benches/ipctk_compare.py --ours "$ours" "$@"
+"$venv/bin/python" benches/ipctk_compare.py --ours target/release/examples/ccd_throughput "$@"

@@ -2,7 +2,7 @@
 //! `../shared/data/ccd-queries`, single thread and all threads.
 //!
 //! `cargo run --release --example ccd_throughput -- [--tolerance X] [--max-iterations N]
-//! [--min-separation X] [--method default|tight-inclusion] [--repeat R] [--tsv]`
+//! [--min-separation X] [--method default|tight-inclusion] [--repeat R] [--only FOLDER] [--tsv]`
 //!
 //! Each timing is the median of `R` runs (default 3). `--tsv` prints tab-separated rows for
 //! `benches/ipctk_compare.py`.
@@ -22,6 +22,7 @@ struct Args {
     method: Method,
     repeat: usize,
     tsv: bool,
+    only: Option<String>,
 }
 
 fn parse_args() -> Args {
@@ -30,6 +31,7 @@ fn parse_args() -> Args {
         method: Method::DEFAULT,
         repeat: 3,
         tsv: false,
+        only: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -47,6 +49,7 @@ fn parse_args() -> Args {
                 }
             }
             "--tsv" => args.tsv = true,
+            "--only" => args.only = Some(value()),
             other => panic!("unknown argument {other}"),
         }
     }
@@ -114,7 +117,10 @@ fn by_folder(files: Vec<QueryFile>) -> Vec<(String, Vec<Query>)> {
 
 fn main() {
     let args = parse_args();
-    let groups = by_folder(all_query_files());
+    let mut groups = by_folder(all_query_files());
+    if let Some(only) = &args.only {
+        groups.retain(|(folder, _)| folder == only);
+    }
     if !args.tsv {
         println!(
             "options: {:?}, method: {:?}, threads: {}, median of {}",

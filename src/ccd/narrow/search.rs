@@ -27,7 +27,6 @@ use super::inclusion::{BoxTest, Motion, ParamBox, all_le};
 use super::primitive::Primitive;
 use super::{CcdOptions, CcdResult};
 
-thread_local! { pub static REFINE: std::cell::Cell<u64> = const { std::cell::Cell::new(0) }; }
 /// The order in which the root finder visits boxes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SearchOrder {
