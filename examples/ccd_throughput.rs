@@ -12,7 +12,7 @@ mod common_ccd;
 
 use std::time::Instant;
 
-use common_ccd::{Query, QueryFile, all_query_files};
+use common_ccd::{Query, all_query_files, by_folder};
 use deltamush::ccd::narrow::{CcdOptions, Method, ccd};
 use rayon::prelude::*;
 
@@ -101,18 +101,6 @@ fn measure(folder: &str, queries: &[Query], args: &Args) -> Measured {
         single_qps: n as f64 / single,
         parallel_qps: n as f64 / parallel,
     }
-}
-
-/// The queries grouped by folder, in path order.
-fn by_folder(files: Vec<QueryFile>) -> Vec<(String, Vec<Query>)> {
-    let mut groups: Vec<(String, Vec<Query>)> = Vec::new();
-    for f in files {
-        match groups.last_mut() {
-            Some((name, qs)) if *name == f.folder => qs.extend(f.queries),
-            _ => groups.push((f.folder, f.queries)),
-        }
-    }
-    groups
 }
 
 fn main() {

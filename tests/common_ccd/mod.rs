@@ -126,6 +126,18 @@ pub fn all_query_files() -> Vec<QueryFile> {
     files
 }
 
+/// The queries of `files` grouped by folder, in path order.
+pub fn by_folder(files: Vec<QueryFile>) -> Vec<(String, Vec<Query>)> {
+    let mut groups: Vec<(String, Vec<Query>)> = Vec::new();
+    for f in files {
+        match groups.last_mut() {
+            Some((name, qs)) if *name == f.folder => qs.extend(f.queries),
+            _ => groups.push((f.folder, f.queries)),
+        }
+    }
+    groups
+}
+
 /// The entries of a directory, sorted.
 fn sorted_dir(dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = fs::read_dir(dir)
