@@ -17,6 +17,15 @@ fn reference_options() -> CcdOptions {
     CcdOptions::default()
 }
 
+/// The mesh-level check repeats the simulation queries, so it caps the search at 10^4 boxes:
+/// the cap can only turn an answer into a hit, it cannot hide a missed contact.
+fn mesh_options() -> CcdOptions {
+    CcdOptions {
+        max_iterations: 10_000,
+        ..reference_options()
+    }
+}
+
 fn run(q: &Query, options: &CcdOptions) -> CcdResult {
     match q.primitive {
         Primitive::VertexFace => vertex_face_ccd(q.start, q.end, options),
@@ -36,7 +45,10 @@ fn every_shared_query_has_zero_false_negatives_and_an_early_toi() {
     assert_eq!(total, 36_415, "the data set changed");
     let options = reference_options();
     let (mut false_negatives, mut false_positives, mut late) = (Vec::new(), 0, Vec::new());
-    println!("{:<52} {:>7} {:>5}", "file", "queries", "FP");
+    println!(
+        "{:<52} {:<14} {:>7} {:>5}",
+        "folder", "file", "queries", "FP"
+    );
     for file in &files {
         let results = answers(file, &options);
         let toi_hi = toi_file_for(&file.path).map(|p| read_toi_hi(&p));
@@ -59,7 +71,13 @@ fn every_shared_query_has_zero_false_negatives_and_an_early_toi() {
                 late.push(format!("{} #{i}: {} > {}", file.folder, r.toi, hi[i]));
             }
         }
-        println!("{:<52} {:>7} {:>5}", file.folder, file.queries.len(), fp);
+        let name = common_ccd::file_name(&file.path);
+        println!(
+            "{:<52} {name:<14} {:>7} {:>5}",
+            file.folder,
+            file.queries.len(),
+            fp
+        );
         false_positives += fp;
     }
     println!("false positives: {false_positives} of {total}");
@@ -118,7 +136,7 @@ fn check_mesh_scene(scene: &str, step: u32) {
                     truth: *truth,
                 };
                 assert_eq!(q, *e, "{scene} {kind} pair {i} differs from its query");
-                (q.truth && !run(&q, &reference_options()).hit).then_some(i)
+                (q.truth && !run(&q, &mesh_options()).hit).then_some(i)
             })
             .collect();
         assert!(missed.is_empty(), "{scene} {kind}: missed pairs {missed:?}");

@@ -68,44 +68,60 @@ impl Motion {
     }
 
     /// The 4 points at time `t`.
+    #[inline]
     pub fn at(&self, t: f64) -> [DVec3; 4] {
-        std::array::from_fn(|k| self.displacement[k] * t + self.start[k])
+        let (x, d) = (&self.start, &self.displacement);
+        [
+            d[0] * t + x[0],
+            d[1] * t + x[1],
+            d[2] * t + x[2],
+            d[3] * t + x[3],
+        ]
     }
 
     /// Componentwise minimum and maximum of `F` over the 8 corners of `b`: the exact range of
     /// `F` over `b` up to the rounding bounded by the filter.
+    #[inline]
     pub fn range(&self, b: &ParamBox) -> (DVec3, DVec3) {
-        let [a, c] = [b.lo.x, b.hi.x].map(|t| self.corners_at(t, b));
-        let lo = a.iter().chain(&c).fold(DVec3::INFINITY, |m, f| m.min(*f));
-        let hi = a
-            .iter()
-            .chain(&c)
-            .fold(DVec3::NEG_INFINITY, |m, f| m.max(*f));
+        let a = self.corners_at(b.lo.x, b);
+        let c = self.corners_at(b.hi.x, b);
+        let lo = a[0].min(a[1]).min(a[2].min(a[3]));
+        let lo = lo.min(c[0].min(c[1]).min(c[2].min(c[3])));
+        let hi = a[0].max(a[1]).max(a[2].max(a[3]));
+        let hi = hi.max(c[0].max(c[1]).max(c[2].max(c[3])));
         (lo, hi)
     }
 
-    /// `F` at the 4 `(u, v)` corners of `b` at time `t`.
+    /// `F` at the 4 `(u, v)` corners `(lo, lo), (hi, lo), (lo, hi), (hi, hi)` of `b` at time
+    /// `t`, in the operation order of the filter's error analysis.
+    #[inline]
     fn corners_at(&self, t: f64, b: &ParamBox) -> [DVec3; 4] {
-        let x = self.at(t);
-        let (u, v) = ([b.lo.y, b.hi.y], [b.lo.z, b.hi.z]);
+        let [x0, x1, x2, x3] = self.at(t);
+        let (u0, u1, v0, v1) = (b.lo.y, b.hi.y, b.lo.z, b.hi.z);
         match self.primitive {
             Primitive::VertexFace => {
-                let [p, f0, f1, f2] = x;
-                let (e1, e2) = (f1 - f0, f2 - f0);
-                let (eu, ev) = (u.map(|u| e1 * u), v.map(|v| e2 * v));
-                [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(i, j)| p - (eu[i] + ev[j] + f0))
+                // x0 = p, x1..x3 = f0..f2: F = p - ((f1 - f0) u + (f2 - f0) v + f0).
+                let (e1, e2) = (x2 - x1, x3 - x1);
+                let (eu0, eu1, ev0, ev1) = (e1 * u0, e1 * u1, e2 * v0, e2 * v1);
+                [
+                    x0 - (eu0 + ev0 + x1),
+                    x0 - (eu1 + ev0 + x1),
+                    x0 - (eu0 + ev1 + x1),
+                    x0 - (eu1 + ev1 + x1),
+                ]
             }
             Primitive::EdgeEdge => {
-                let [a0, a1, b0, b1] = x;
-                let (ea, eb) = (a1 - a0, b1 - b0);
-                let va = u.map(|u| ea * u + a0);
-                let vb = v.map(|v| eb * v + b0);
-                [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(i, j)| va[i] - vb[j])
+                // F = ((a1 - a0) u + a0) - ((b1 - b0) v + b0).
+                let (ea, eb) = (x1 - x0, x3 - x2);
+                let (va0, va1) = (ea * u0 + x0, ea * u1 + x0);
+                let (vb0, vb1) = (eb * v0 + x2, eb * v1 + x2);
+                [va0 - vb0, va1 - vb0, va0 - vb1, va1 - vb1]
             }
         }
     }
 
     /// The inclusion test of `b` with per-axis slack `slack = eps + min_separation`.
+    #[inline]
     pub fn test(&self, b: &ParamBox, slack: DVec3) -> BoxTest {
         let (lo, hi) = self.range(b);
         BoxTest {

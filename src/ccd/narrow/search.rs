@@ -58,11 +58,55 @@ pub fn find_root(
     }
 }
 
-/// A box waiting in the earliest-first queue, ordered so the max-heap pops the smallest
-/// `t.lower`, then the deepest level.
+/// A box waiting in the earliest-first queue: its lower corner and level (its widths are the
+/// level's, see [`LevelWidths`]), ordered so the max-heap pops the smallest `t.lower`, then the
+/// deepest level.
 struct Pending {
-    b: ParamBox,
+    lo: DVec3,
     level: u32,
+}
+
+/// Box widths and split axis of every level. Every box of a level has the same widths, since
+/// the split axis depends only on the widths and the domain tolerances; so a queued box needs
+/// only its lower corner and level.
+struct LevelWidths {
+    widths: Vec<DVec3>,
+    /// Split axis of each level; `None` when no axis can be halved exactly any more.
+    axes: Vec<Option<usize>>,
+}
+
+/// Smallest width that is still halved (2^-52): ends stay multiples of 2^-53 in `[0, 1]`,
+/// which f64 holds exactly, so `lo + width` and the midpoint are exact.
+const MIN_SPLIT_WIDTH: f64 = f64::EPSILON;
+
+impl LevelWidths {
+    fn new() -> Self {
+        Self {
+            widths: vec![DVec3::ONE],
+            axes: Vec::new(),
+        }
+    }
+
+    /// Widths of the boxes of `level` (levels are reached one at a time, from 0).
+    fn width(&self, level: u32) -> DVec3 {
+        self.widths[level as usize]
+    }
+
+    /// Split axis of `level`, extending the table to `level + 1`.
+    fn axis(&mut self, level: u32, domain_tolerance: DVec3) -> Option<usize> {
+        let level = level as usize;
+        while self.axes.len() <= level {
+            let w = self.widths[self.axes.len()];
+            let axis = Some(split_axis(w, domain_tolerance)).filter(|&a| w[a] >= MIN_SPLIT_WIDTH);
+            let mut halved = w;
+            if let Some(a) = axis {
+                halved[a] *= 0.5;
+            }
+            self.axes.push(axis);
+            self.widths.push(halved);
+        }
+        self.axes[level]
+    }
 }
 
 impl PartialEq for Pending {
@@ -82,9 +126,9 @@ impl PartialOrd for Pending {
 impl Ord for Pending {
     fn cmp(&self, other: &Self) -> Ordering {
         other
-            .b
-            .t_lower()
-            .total_cmp(&self.b.t_lower())
+            .lo
+            .x
+            .total_cmp(&self.lo.x)
             .then(self.level.cmp(&other.level))
     }
 }
@@ -123,16 +167,18 @@ impl Search {
     /// Earliest-first search: stops at the first terminal box, the iteration cap, or a box
     /// that cannot be bisected, always at the smallest `t.lower` not yet excluded.
     fn earliest_first(&self) -> CcdResult {
+        let mut levels = LevelWidths::new();
         let mut queue = BinaryHeap::new();
-        let mut children = Vec::with_capacity(2);
         let mut refine = 0_u64;
         let cap = self.options.max_iterations;
         let mut current = Some(Pending {
-            b: ParamBox::UNIT,
+            lo: DVec3::ZERO,
             level: 0,
         });
-        while let Some(Pending { b, level }) = current.take().or_else(|| queue.pop()) {
+        while let Some(Pending { lo, level }) = current.take().or_else(|| queue.pop()) {
             refine += 1;
+            let width = levels.width(level);
+            let b = ParamBox { lo, hi: lo + width };
             let test = self.motion.test(&b, self.slack);
             if !test.zero_in {
                 continue;
@@ -140,23 +186,25 @@ impl Search {
             let precision = test.true_tol.max_element().max(self.options.tolerance);
             let terminal = test.within(self.options.tolerance)
                 || test.box_in
-                || all_le(b.widths(), self.domain_tolerance);
-            if terminal || (cap > 0 && refine > cap) || !self.split(&b, &mut children) {
-                return CcdResult::hit_at(b.t_lower(), precision);
-            }
-            // A half that keeps the parent's t.lower is one level deeper, so it would be popped
-            // next: go on with it directly and queue only the other half.
-            for child in children.drain(..) {
-                let pending = Pending {
-                    b: child,
+                || all_le(width, self.domain_tolerance);
+            let axis = levels.axis(level, self.domain_tolerance);
+            let (Some(axis), false) = (axis, terminal || (cap > 0 && refine > cap)) else {
+                return CcdResult::hit_at(lo.x, precision);
+            };
+            // The lower half keeps the parent's t.lower one level deeper, so it would be popped
+            // next: go on with it directly and queue only the upper half.
+            let mut high = b;
+            high.lo[axis] += 0.5 * width[axis];
+            if self.in_domain(&high, axis) {
+                queue.push(Pending {
+                    lo: high.lo,
                     level: level + 1,
-                };
-                if current.is_none() && child.t_lower() == b.t_lower() {
-                    current = Some(pending);
-                } else {
-                    queue.push(pending);
-                }
+                });
             }
+            current = Some(Pending {
+                lo,
+                level: level + 1,
+            });
         }
         CcdResult::MISS
     }
@@ -230,7 +278,7 @@ impl Search {
     /// Pushes the halves of `b` that meet the domain onto `next`; `false` if `b` cannot be
     /// bisected any more.
     fn split(&self, b: &ParamBox, next: &mut Vec<ParamBox>) -> bool {
-        let axis = self.split_axis(b);
+        let axis = split_axis(b.widths(), self.domain_tolerance);
         let Some((low, high)) = b.bisect(axis) else {
             return false;
         };
@@ -242,19 +290,6 @@ impl Search {
         true
     }
 
-    /// `argmax width_i / tol_i` over the axes still wider than their tolerance.
-    fn split_axis(&self, b: &ParamBox) -> usize {
-        let ratio = b.widths() / self.domain_tolerance;
-        let wide = b.widths().cmpgt(self.domain_tolerance);
-        (0..3)
-            .filter(|&i| wide.test(i))
-            .fold(None, |best: Option<usize>, i| match best {
-                Some(j) if ratio[j] >= ratio[i] => Some(j),
-                _ => Some(i),
-            })
-            .unwrap_or(0)
-    }
-
     /// Whether a half produced by a split along `axis` can meet the domain: its time interval
     /// starts by `t_max`, and for vertex-face its lower `(u, v)` corner lies in the triangle.
     fn in_domain(&self, half: &ParamBox, axis: usize) -> bool {
@@ -263,6 +298,19 @@ impl Search {
             _ => !self.motion.primitive.has_triangle_domain() || half.lo.y + half.lo.z <= 1.0,
         }
     }
+}
+
+/// `argmax width_i / tol_i` over the axes still wider than their tolerance (0 if none).
+fn split_axis(widths: DVec3, domain_tolerance: DVec3) -> usize {
+    let ratio = widths / domain_tolerance;
+    let wide = widths.cmpgt(domain_tolerance);
+    (0..3)
+        .filter(|&i| wide.test(i))
+        .fold(None, |best: Option<usize>, i| match best {
+            Some(j) if ratio[j] >= ratio[i] => Some(j),
+            _ => Some(i),
+        })
+        .unwrap_or(0)
 }
 
 #[cfg(test)]
