@@ -19,28 +19,21 @@ use rayon::prelude::*;
 
 const SUBSET: usize = 64;
 
-fn hits(queries: &[Query], method: Method) -> usize {
+/// Number of queries reported as hits (one thread, or all threads with `parallel`).
+fn hits(queries: &[Query], method: Method, parallel: bool) -> usize {
     let o = CcdOptions::default();
-    queries
-        .iter()
-        .filter(|q| ccd(q.primitive, q.start, q.end, &o, method).hit)
-        .count()
+    let hit = |q: &&Query| ccd(q.primitive, q.start, q.end, &o, method).hit;
+    if parallel {
+        queries.par_iter().filter(hit).count()
+    } else {
+        queries.iter().filter(hit).count()
+    }
 }
 
-fn hits_parallel(queries: &[Query], method: Method) -> usize {
-    let o = CcdOptions::default();
-    queries
-        .par_iter()
-        .filter(|q| ccd(q.primitive, q.start, q.end, &o, method).hit)
-        .count()
-}
-
+/// Non-colliding queries reported as hits.
 fn false_positives(queries: &[Query], method: Method) -> usize {
-    let o = CcdOptions::default();
-    queries
-        .par_iter()
-        .filter(|q| !q.truth && ccd(q.primitive, q.start, q.end, &o, method).hit)
-        .count()
+    let negatives: Vec<Query> = queries.iter().filter(|q| !q.truth).copied().collect();
+    hits(&negatives, method, true)
 }
 
 fn bench_folders(c: &mut Criterion) {
@@ -60,13 +53,13 @@ fn bench_folders(c: &mut Criterion) {
             .measurement_time(Duration::from_secs(1))
             .throughput(Throughput::Elements(subset.len() as u64));
         group.bench_function("default/1-thread", |b| {
-            b.iter(|| black_box(hits(&subset, Method::DEFAULT)))
+            b.iter(|| black_box(hits(&subset, Method::DEFAULT, false)))
         });
         group.bench_function("default/all-threads", |b| {
-            b.iter(|| black_box(hits_parallel(&subset, Method::DEFAULT)))
+            b.iter(|| black_box(hits(&subset, Method::DEFAULT, true)))
         });
         group.bench_function("tight-inclusion/1-thread", |b| {
-            b.iter(|| black_box(hits(&subset, Method::TIGHT_INCLUSION)))
+            b.iter(|| black_box(hits(&subset, Method::TIGHT_INCLUSION, false)))
         });
         group.finish();
     }

@@ -129,20 +129,31 @@ fn scaling_by_powers_of_two_keeps_every_contact() {
     }
 }
 
-#[test]
-fn swapping_and_reversing_edges_keeps_every_contact() {
-    let ee = Primitive::EdgeEdge;
-    check_no_false_negative("edges swapped", |q| only(ee, q, [2, 3, 0, 1]));
-    check_no_false_negative("edge a reversed", |q| only(ee, q, [1, 0, 2, 3]));
-    check_no_false_negative("edge b reversed", |q| only(ee, q, [0, 1, 3, 2]));
+/// Reorders the points of every query of `primitive` as each of `orders` says.
+fn check_reorderings(primitive: Primitive, orders: &[(&str, [usize; 4])]) {
+    for (name, order) in orders {
+        check_no_false_negative(name, |q| only(primitive, q, *order));
+    }
 }
 
 #[test]
-fn permuting_the_triangle_keeps_every_contact() {
-    let vf = Primitive::VertexFace;
-    check_no_false_negative("triangle rotated once", |q| only(vf, q, [0, 2, 3, 1]));
-    check_no_false_negative("triangle rotated twice", |q| only(vf, q, [0, 3, 1, 2]));
-    check_no_false_negative("triangle flipped", |q| only(vf, q, [0, 1, 3, 2]));
+fn swapping_reversing_edges_and_permuting_triangles_keeps_every_contact() {
+    check_reorderings(
+        Primitive::EdgeEdge,
+        &[
+            ("edges swapped", [2, 3, 0, 1]),
+            ("edge a reversed", [1, 0, 2, 3]),
+            ("edge b reversed", [0, 1, 3, 2]),
+        ],
+    );
+    check_reorderings(
+        Primitive::VertexFace,
+        &[
+            ("triangle rotated once", [0, 2, 3, 1]),
+            ("triangle rotated twice", [0, 3, 1, 2]),
+            ("triangle flipped", [0, 1, 3, 2]),
+        ],
+    );
 }
 
 #[test]
