@@ -1,14 +1,34 @@
 //! The event-driven sweep that scales delta vectors so the surface never passes through
 //! itself (DESIGN section 3, the paper's section 4).
 //!
+//! Vertex paths run from the mush `s_i` to the full Delta Mush result `s_i + F_i d_i`; the
+//! sweep ([`events`]) stops each vertex short of its first contact, which gives the per-vertex
+//! delta scale `a_i`. Then the quality passes ([`quality`]: delta-scale smoothing, the paper's
+//! tangential smoothing) each move towards a target through the same checked sweep, so
+//! every change of positions after the mush is a CCD-checked motion from a state free of new
+//! intersections. Pairs already intersecting in the rest mesh are excluded
+//! ([`exclusions`]); pairs in contact in the mush are reported and left out.
+//!
 //! OWNER: sweep helper (issue 4). Interface fixed by the skeleton; the deformer calls it.
 
-use glam::Vec3;
+pub mod events;
+pub mod exclusions;
+pub mod pairs;
+pub mod quality;
+pub mod separation;
 
+use std::time::Instant;
+
+use glam::{DVec3, Vec3};
+
+use crate::ccd::broad::{SweptMesh, triangle_edges};
 use crate::deformer::EvaluationReport;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::settings::CollisionSettings;
 use crate::topology::Topology;
+use events::{SweepOutcome, SweepParams, SweepStats, Verdict, point_at, sweep};
+use exclusions::RestOverlaps;
+use pairs::Pair;
 
 /// Which elements a collision event involved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,21 +50,86 @@ pub struct Collision {
     pub time: f32,
 }
 
+/// Time spent in the parts of the last resolution, in milliseconds (all passes summed).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ResolveTimings {
+    /// Broad phase.
+    pub broad_ms: f64,
+    /// Initial narrow phase over all candidates (parallel).
+    pub narrow_ms: f64,
+    /// Event loop: freezing and recomputation.
+    pub event_ms: f64,
+    /// Quality targets (delta-scale and tangential smoothing), sweeps excluded.
+    pub quality_ms: f64,
+    /// Everything, conversions included.
+    pub total_ms: f64,
+}
+
+impl ResolveTimings {
+    /// Adds the timings of one sweep.
+    fn add(&mut self, stats: &SweepStats) {
+        self.broad_ms += stats.broad_ms;
+        self.narrow_ms += stats.narrow_ms;
+        self.event_ms += stats.event_ms;
+    }
+}
+
 /// Bind-time state of collision resolution plus the buffers it reuses every evaluation.
 #[derive(Debug, Default)]
 pub struct CollisionResolver {
     delta_scales: Vec<f32>,
     collisions: Vec<Collision>,
+    settings: CollisionSettings,
+    params: SweepParams,
+    /// Every edge of the triangulation (diagonals of polygons included).
+    edges: Vec<[u32; 2]>,
+    rest: RestOverlaps,
+    /// Per welded vertex: inside the region of interest (`None` = everywhere).
+    roi: Option<Vec<bool>>,
+    timings: ResolveTimings,
+    last_sweep: SweepStats,
+}
+
+impl Default for SweepParams {
+    fn default() -> Self {
+        Self {
+            min_separation: 0.0,
+            tolerance: 1e-6,
+            max_iterations: 10_000,
+            slack: 0.0,
+        }
+    }
 }
 
 impl CollisionResolver {
     /// Prepares resolution for a bound mesh: finds the pairs that already intersect in the
     /// rest mesh (excluded later), sizes buffers, converts relative settings to distances.
     pub fn new(topology: &Topology, settings: &CollisionSettings) -> Result<Self> {
-        let _ = settings;
+        validate(topology, settings)?;
+        let diagonal = rest_diagonal(topology);
+        let params = SweepParams {
+            min_separation: settings.min_separation as f64 * diagonal,
+            tolerance: (settings.ccd_tolerance * diagonal).max(f64::MIN_POSITIVE),
+            max_iterations: settings.ccd_max_iterations as u64,
+            slack: 1e-9 * diagonal,
+        };
+        let roi = settings.mask.as_ref().map(|mask| {
+            let mut inside = vec![false; topology.vertex_count()];
+            for (input, &welded) in topology.weld_map.iter().enumerate() {
+                inside[welded as usize] |= mask[input] > 0.0;
+            }
+            inside
+        });
         Ok(Self {
             delta_scales: vec![1.0; topology.vertex_count()],
             collisions: Vec::new(),
+            settings: settings.clone(),
+            params,
+            edges: triangle_edges(&topology.triangles),
+            rest: RestOverlaps::new(topology),
+            roi,
+            timings: ResolveTimings::default(),
+            last_sweep: SweepStats::default(),
         })
     }
 
@@ -58,8 +143,38 @@ impl CollisionResolver {
         positions: &mut [Vec3],
         report: &mut EvaluationReport,
     ) {
-        // Placeholder until issue 4 lands: leaves the Delta Mush result unchanged.
-        let _ = (topology, mush, positions, report);
+        let clock = Instant::now();
+        self.timings = ResolveTimings::default();
+        self.collisions.clear();
+        let mush: Vec<DVec3> = mush.iter().map(|p| p.as_dvec3()).collect();
+        let full: Vec<DVec3> = positions.iter().map(|p| p.as_dvec3()).collect();
+
+        let main = self.run_sweep(topology, &mush, &full);
+        let mut scales = main.stop.clone();
+        let mut current: Vec<DVec3> = (0..mush.len())
+            .map(|v| point_at(mush[v], full[v], scales[v]))
+            .collect();
+        report.event_count = main.events.len() as u64;
+        report.frozen_vertex_count = main.stop.iter().filter(|&&t| t < 1.0).count() as u64;
+        report.candidate_pair_count = main.stats.candidate_count;
+        report.excluded_pair_count = main.stats.excluded_count;
+        report.mush_contact_count = main.stats.start_contact_count;
+        self.last_sweep = main.stats;
+        self.collisions.extend_from_slice(&main.events);
+
+        if !main.events.is_empty() {
+            self.smooth_scales(topology, &mush, &full, &mut scales, &mut current);
+            self.smooth_tangentially(topology, &scales, &mut current);
+        }
+        for (out, p) in positions.iter_mut().zip(&current) {
+            *out = p.as_vec3();
+        }
+        for (out, &a) in self.delta_scales.iter_mut().zip(&scales) {
+            *out = a as f32;
+        }
+        report.min_delta_scale = self.delta_scales.iter().copied().fold(1.0, f32::min);
+        self.timings.total_ms = clock.elapsed().as_secs_f64() * 1e3;
+        report.collision_ms = self.timings.total_ms;
     }
 
     /// Per welded vertex delta scale a_i of the last evaluation (1 = full delta).
@@ -67,8 +182,136 @@ impl CollisionResolver {
         &self.delta_scales
     }
 
-    /// The events of the last evaluation, in the order they were resolved.
+    /// The events of the last evaluation, in the order they were resolved (the main sweep's,
+    /// then those of the quality passes).
     pub fn collisions(&self) -> &[Collision] {
         &self.collisions
+    }
+
+    /// Where the time of the last resolution went.
+    pub fn timings(&self) -> &ResolveTimings {
+        &self.timings
+    }
+
+    /// Counts of the main sweep of the last resolution (filtered pairs, queries run, ...).
+    pub fn last_sweep(&self) -> &SweepStats {
+        &self.last_sweep
+    }
+
+    /// Number of face pairs intersecting in the rest mesh (their candidates are excluded).
+    pub fn rest_intersection_count(&self) -> usize {
+        self.rest.face_pair_count()
+    }
+
+    /// One checked sweep from `start` to `end` with this resolver's exclusions.
+    fn run_sweep(&mut self, topology: &Topology, start: &[DVec3], end: &[DVec3]) -> SweepOutcome {
+        let mesh = SweptMesh {
+            start,
+            end,
+            triangles: &topology.triangles,
+            edges: &self.edges,
+        };
+        let (rest, roi) = (&self.rest, self.roi.as_deref());
+        let verdict = |pair: &Pair| {
+            if roi.is_some_and(|r| !pair.vertices.iter().any(|&v| r[v as usize])) {
+                Verdict::Ignore
+            } else if rest.excludes(pair) {
+                Verdict::Exclude
+            } else {
+                Verdict::Keep
+            }
+        };
+        let outcome = sweep(&mesh, &self.params, &verdict);
+        self.timings.add(&outcome.stats);
+        outcome
+    }
+
+    /// Delta-scale smoothing as a checked motion from `current` (= mush + scales * delta).
+    fn smooth_scales(
+        &mut self,
+        topology: &Topology,
+        mush: &[DVec3],
+        full: &[DVec3],
+        scales: &mut [f64],
+        current: &mut [DVec3],
+    ) {
+        let iterations = self.settings.scale_smoothing_iterations;
+        if iterations == 0 {
+            return;
+        }
+        let clock = Instant::now();
+        let target_scales =
+            quality::smoothed_scales(topology, scales, iterations, self.roi.as_deref());
+        let target: Vec<DVec3> = (0..mush.len())
+            .map(|v| point_at(mush[v], full[v], target_scales[v]))
+            .collect();
+        self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
+        let pass = self.run_sweep(topology, current, &target);
+        for v in 0..scales.len() {
+            scales[v] += pass.stop[v] * (target_scales[v] - scales[v]);
+            current[v] = point_at(current[v], target[v], pass.stop[v]);
+        }
+        self.collisions.extend_from_slice(&pass.events);
+    }
+
+    /// The paper's tangential smoothing near resolved regions, as a checked motion.
+    fn smooth_tangentially(&mut self, topology: &Topology, scales: &[f64], current: &mut [DVec3]) {
+        let iterations = self.settings.tangential_smoothing_iterations;
+        if iterations == 0 {
+            return;
+        }
+        let clock = Instant::now();
+        let affected = quality::affected_vertices(topology, scales, self.roi.as_deref());
+        let target = quality::tangential_target(topology, current, &affected, iterations);
+        self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
+        let pass = self.run_sweep(topology, current, &target);
+        for v in 0..current.len() {
+            current[v] = point_at(current[v], target[v], pass.stop[v]);
+        }
+        self.collisions.extend_from_slice(&pass.events);
+    }
+}
+
+/// Checks the collision settings against the mesh.
+fn validate(topology: &Topology, settings: &CollisionSettings) -> Result<()> {
+    let ms = settings.min_separation;
+    if !(ms.is_finite() && settings.ccd_tolerance.is_finite()) {
+        return Err(Error::non_finite(format!(
+            "collision min_separation = {ms} / ccd_tolerance = {} is not finite",
+            settings.ccd_tolerance
+        )));
+    }
+    if ms < 0.0 || settings.ccd_tolerance <= 0.0 {
+        return Err(Error::invalid(format!(
+            "collision min_separation = {ms} must be >= 0 and ccd_tolerance = {} > 0",
+            settings.ccd_tolerance
+        )));
+    }
+    if let Some(mask) = &settings.mask {
+        if mask.len() != topology.weld_map.len() {
+            return Err(Error::count_mismatch(format!(
+                "collision mask has {} values for {} input vertices",
+                mask.len(),
+                topology.weld_map.len()
+            )));
+        }
+        if let Some(i) = mask.iter().position(|m| !m.is_finite()) {
+            return Err(Error::non_finite(format!(
+                "collision mask[{i}] = {} is not finite",
+                mask[i]
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Length of the diagonal of the rest mesh's bounding box.
+fn rest_diagonal(topology: &Topology) -> f64 {
+    let rest = topology.positions.iter().map(|p| p.as_dvec3());
+    let bounds = crate::ccd::broad::Aabb::of_points(rest);
+    if topology.positions.is_empty() {
+        0.0
+    } else {
+        (bounds.max - bounds.min).length()
     }
 }

@@ -1,0 +1,393 @@
+//! The event-driven sweep over one linear motion `x_i(t) = start_i + t (end_i - start_i)`,
+//! `t` in `[0, 1]`, in global time.
+//!
+//! One broad phase; a conservative time of impact (TOI) for every candidate, in parallel,
+//! into a priority queue; then, earliest event first: freeze the event's vertices at its
+//! time (the CCD's minimum separation keeps them short of contact), and recompute only the
+//! pairs that touch a newly frozen vertex, over the rest of the interval with frozen
+//! vertices standing still. Pairs whose four vertices are all free keep their TOI: their
+//! motion has not changed. A vertex's position at any time stays on its original segment,
+//! so the one broad phase covers every later motion.
+//!
+//! Pairs already within the minimum separation at the start are retried with a smaller
+//! separation (a quarter, then zero); a pair touching at the start with zero separation is
+//! in contact at `t = 0` (the start state intersects there): it is counted and left out,
+//! rather than freezing its region at the start.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+use std::time::Instant;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::ccd::broad::SweptMesh;
+use crate::ccd::narrow::CcdOptions;
+use crate::sweep::Collision;
+use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
+use crate::sweep::separation::provably_apart;
+
+/// Distances and CCD limits of one sweep, in the units of the coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweepParams {
+    /// Gap kept between elements (the CCD's minimum separation, an L-infinity distance).
+    pub min_separation: f64,
+    /// CCD co-domain tolerance.
+    pub tolerance: f64,
+    /// CCD iteration cap per query (0 = unlimited).
+    pub max_iterations: u64,
+    /// Rounding allowance of the cheap distance filter (a tiny fraction of the mesh size).
+    pub slack: f64,
+}
+
+/// What the caller decides about a candidate before any narrow phase.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// Sweep it.
+    Keep,
+    /// Not resolved here (outside the region of interest): dropped without counting.
+    Ignore,
+    /// Excluded on purpose (e.g. its faces already intersect in the rest mesh): counted.
+    Exclude,
+}
+
+/// Counts and timings of one sweep.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SweepStats {
+    /// Candidate pairs from the broad phase.
+    pub candidate_count: u64,
+    /// Candidates the caller excluded ([`Verdict::Exclude`]).
+    pub excluded_count: u64,
+    /// Candidates in contact at the start (zero separation, toi 0).
+    pub start_contact_count: u64,
+    /// Candidates proved apart by the distance filter, without a narrow phase.
+    pub filtered_count: u64,
+    /// Narrow-phase queries run (initial and recomputed).
+    pub query_count: u64,
+    /// Milliseconds in the broad phase.
+    pub broad_ms: f64,
+    /// Milliseconds in the initial (parallel) narrow phase.
+    pub narrow_ms: f64,
+    /// Milliseconds in the event loop (recomputations included).
+    pub event_ms: f64,
+}
+
+/// The result of one sweep.
+#[derive(Clone, Debug, Default)]
+pub struct SweepOutcome {
+    /// Per vertex, the fraction of its motion it makes, in `[0, 1]` (1 = not stopped).
+    pub stop: Vec<f64>,
+    /// The events, in order.
+    pub events: Vec<Collision>,
+    /// Counts and timings.
+    pub stats: SweepStats,
+}
+
+/// Separations tried in turn for a pair already close at the start, as fractions of the
+/// minimum separation.
+const SEPARATION_LEVELS: [f64; 3] = [1.0, 0.25, 0.0];
+
+/// The initial state of one candidate after the parallel narrow phase.
+#[derive(Clone, Copy, Debug)]
+enum Start {
+    /// Never comes into contact, whatever later freezing does: dropped.
+    Apart,
+    /// In contact at the start with zero separation: dropped and counted.
+    Contact,
+    /// Excluded by the caller: dropped and counted.
+    Excluded,
+    /// Not resolved here: dropped.
+    Ignored,
+    /// Swept with this separation; first TOI if the CCD reported a hit.
+    Live { separation: f64, toi: Option<f64> },
+}
+
+/// A queued event: a pair's conservative TOI in global time, valid while `version` matches.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    time: f64,
+    pair: u32,
+    version: u32,
+}
+
+impl PartialEq for Entry {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for Entry {}
+
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Entry {
+    /// Reversed, so the standard max-heap pops the earliest time first.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .time
+            .total_cmp(&self.time)
+            .then(other.pair.cmp(&self.pair))
+    }
+}
+
+/// Runs the sweep of `mesh` (start to end), asking `verdict` about every candidate.
+pub fn sweep(
+    mesh: &SweptMesh<'_>,
+    params: &SweepParams,
+    verdict: &(dyn Fn(&Pair) -> Verdict + Sync),
+) -> SweepOutcome {
+    let mut stats = SweepStats::default();
+    let clock = Instant::now();
+    let pairs = candidate_pairs(mesh, params.min_separation);
+    stats.candidate_count = pairs.len() as u64;
+    stats.broad_ms = elapsed_ms(clock);
+
+    let clock = Instant::now();
+    let travel: Vec<f64> = mesh
+        .start
+        .par_iter()
+        .zip(mesh.end)
+        .map(|(s, e)| (*e - *s).length())
+        .collect();
+    let starts: Vec<Start> = pairs
+        .par_iter()
+        .map(|pair| initial_state(mesh, &travel, params, pair, verdict(pair)))
+        .collect();
+    stats.narrow_ms = elapsed_ms(clock);
+    count_starts(&starts, &mut stats);
+
+    let clock = Instant::now();
+    let mut state = EventLoop::new(mesh, params, &pairs, &starts);
+    state.run();
+    stats.query_count += state.queries;
+    stats.event_ms = elapsed_ms(clock);
+    SweepOutcome {
+        stop: state.stop.iter().map(|t| t.min(1.0)).collect(),
+        events: state.events,
+        stats,
+    }
+}
+
+/// Milliseconds since `clock`.
+fn elapsed_ms(clock: Instant) -> f64 {
+    clock.elapsed().as_secs_f64() * 1e3
+}
+
+/// Adds the counts of the initial states to `stats`.
+fn count_starts(starts: &[Start], stats: &mut SweepStats) {
+    for start in starts {
+        match start {
+            Start::Apart => stats.filtered_count += 1,
+            Start::Contact => stats.start_contact_count += 1,
+            Start::Excluded => stats.excluded_count += 1,
+            Start::Live { .. } => stats.query_count += 1,
+            Start::Ignored => {}
+        }
+    }
+}
+
+/// The four corners of `pair` in `positions`.
+fn corners(positions: &[DVec3], pair: &Pair) -> [DVec3; 4] {
+    pair.vertices.map(|v| positions[v as usize])
+}
+
+/// The CCD options of a query with separation `separation`.
+fn options(params: &SweepParams, separation: f64) -> CcdOptions {
+    CcdOptions {
+        min_separation: separation,
+        tolerance: params.tolerance,
+        max_iterations: params.max_iterations,
+        t_max: 1.0,
+    }
+}
+
+/// Classifies one candidate: filtered, excluded, in contact at the start, or live with its
+/// first TOI over the whole motion.
+fn initial_state(
+    mesh: &SweptMesh<'_>,
+    travel: &[f64],
+    params: &SweepParams,
+    pair: &Pair,
+    verdict: Verdict,
+) -> Start {
+    match verdict {
+        Verdict::Ignore => return Start::Ignored,
+        Verdict::Exclude => return Start::Excluded,
+        Verdict::Keep => {}
+    }
+    let start = corners(mesh.start, pair);
+    let reach = pair.vertices.map(|v| travel[v as usize]);
+    // An L-infinity separation s is reached no farther than s * sqrt(3) in Euclidean terms.
+    let contact = params.min_separation * 3f64.sqrt();
+    if provably_apart(pair.kind, &start, &reach, contact, params.slack) {
+        return Start::Apart;
+    }
+    let end = corners(mesh.end, pair);
+    for level in SEPARATION_LEVELS {
+        let separation = params.min_separation * level;
+        let result = pair.ccd(start, end, &options(params, separation));
+        if !result.hit {
+            return Start::Live {
+                separation,
+                toi: None,
+            };
+        }
+        if result.toi > 0.0 {
+            return Start::Live {
+                separation,
+                toi: Some(result.toi),
+            };
+        }
+    }
+    Start::Contact
+}
+
+/// The mutable state of the event loop.
+struct EventLoop<'a> {
+    mesh: &'a SweptMesh<'a>,
+    params: &'a SweepParams,
+    pairs: &'a [Pair],
+    /// Separation of each live pair (NaN for dropped ones).
+    separation: Vec<f64>,
+    version: Vec<u32>,
+    /// Last event that recomputed each pair (dedupes pairs touching several new vertices).
+    stamp: Vec<u32>,
+    adjacency: VertexPairs,
+    heap: BinaryHeap<Entry>,
+    /// Global time each vertex froze at (infinity = free).
+    stop: Vec<f64>,
+    events: Vec<Collision>,
+    queries: u64,
+}
+
+impl<'a> EventLoop<'a> {
+    /// Sets up the queue from the initial states.
+    fn new(
+        mesh: &'a SweptMesh<'a>,
+        params: &'a SweepParams,
+        pairs: &'a [Pair],
+        starts: &[Start],
+    ) -> Self {
+        let live: Vec<bool> = starts
+            .iter()
+            .map(|s| matches!(s, Start::Live { .. }))
+            .collect();
+        let mut heap = BinaryHeap::new();
+        let mut separation = vec![f64::NAN; pairs.len()];
+        for (index, start) in starts.iter().enumerate() {
+            if let Start::Live { separation: s, toi } = *start {
+                separation[index] = s;
+                if let Some(time) = toi {
+                    heap.push(Entry {
+                        time,
+                        pair: index as u32,
+                        version: 0,
+                    });
+                }
+            }
+        }
+        Self {
+            mesh,
+            params,
+            pairs,
+            separation,
+            version: vec![0; pairs.len()],
+            stamp: vec![u32::MAX; pairs.len()],
+            adjacency: VertexPairs::build(mesh.start.len(), pairs, &live),
+            heap,
+            stop: vec![f64::INFINITY; mesh.start.len()],
+            events: Vec::new(),
+            queries: 0,
+        }
+    }
+
+    /// Pops events until the queue is empty.
+    fn run(&mut self) {
+        while let Some(entry) = self.heap.pop() {
+            if entry.version != self.version[entry.pair as usize] {
+                continue;
+            }
+            self.resolve(entry);
+        }
+    }
+
+    /// Freezes the free vertices of the event's pair and recomputes the pairs they touch.
+    fn resolve(&mut self, entry: Entry) {
+        let pair = self.pairs[entry.pair as usize];
+        let time = entry.time.clamp(0.0, 1.0);
+        let newly: Vec<u32> = pair
+            .vertices
+            .into_iter()
+            .filter(|&v| self.stop[v as usize].is_infinite())
+            .collect();
+        if newly.is_empty() {
+            return;
+        }
+        for &v in &newly {
+            self.stop[v as usize] = time;
+        }
+        let event = self.events.len() as u32;
+        self.events.push(Collision {
+            kind: pair.kind,
+            vertices: pair.vertices,
+            time: time as f32,
+        });
+        for &v in &newly {
+            for k in 0..self.adjacency.of(v).len() {
+                let index = self.adjacency.of(v)[k];
+                if self.stamp[index as usize] != event {
+                    self.stamp[index as usize] = event;
+                    self.recompute(index, time);
+                }
+            }
+        }
+    }
+
+    /// Re-queues pair `index` for the motion left after global time `now`.
+    fn recompute(&mut self, index: u32, now: f64) {
+        let i = index as usize;
+        self.version[i] += 1;
+        let pair = self.pairs[i];
+        if pair
+            .vertices
+            .iter()
+            .all(|&v| self.stop[v as usize].is_finite())
+        {
+            return; // Nothing of it moves any more.
+        }
+        let remaining = 1.0 - now;
+        if remaining <= 0.0 {
+            return;
+        }
+        let start = pair.vertices.map(|v| self.position(v, now));
+        let end = pair.vertices.map(|v| self.position(v, 1.0));
+        self.queries += 1;
+        let result = pair.ccd(start, end, &options(self.params, self.separation[i]));
+        if result.hit {
+            self.heap.push(Entry {
+                time: now + result.toi * remaining,
+                pair: index,
+                version: self.version[i],
+            });
+        }
+    }
+
+    /// Where vertex `v` is at global time `t` under the current freezing.
+    fn position(&self, v: u32, t: f64) -> DVec3 {
+        let v = v as usize;
+        point_at(self.mesh.start[v], self.mesh.end[v], t.min(self.stop[v]))
+    }
+}
+
+/// The point a fraction `t` along the motion from `start` to `end` (exactly `end` at 1).
+pub fn point_at(start: DVec3, end: DVec3, t: f64) -> DVec3 {
+    if t >= 1.0 {
+        end
+    } else {
+        start + (end - start) * t
+    }
+}
