@@ -86,6 +86,8 @@ pub struct CollisionResolver {
     rest: RestOverlaps,
     /// Per welded vertex: inside the region of interest (`None` = everywhere).
     roi: Option<Vec<bool>>,
+    /// Per welded vertex: on a boundary edge (tangential smoothing leaves these alone).
+    boundary: Vec<bool>,
     timings: ResolveTimings,
     last_sweep: SweepStats,
 }
@@ -128,6 +130,7 @@ impl CollisionResolver {
             edges: triangle_edges(&topology.triangles),
             rest: RestOverlaps::new(topology),
             roi,
+            boundary: boundary_vertices(topology),
             timings: ResolveTimings::default(),
             last_sweep: SweepStats::default(),
         })
@@ -150,12 +153,21 @@ impl CollisionResolver {
         let full: Vec<DVec3> = positions.iter().map(|p| p.as_dvec3()).collect();
 
         let main = self.run_sweep(topology, &mush, &full);
-        let mut scales = main.stop.clone();
+        // A vertex without a delta has nothing to scale: its stop time means nothing.
+        let mut scales: Vec<f64> = (0..mush.len())
+            .map(|v| {
+                if mush[v] == full[v] {
+                    1.0
+                } else {
+                    main.stop[v]
+                }
+            })
+            .collect();
         let mut current: Vec<DVec3> = (0..mush.len())
             .map(|v| point_at(mush[v], full[v], scales[v]))
             .collect();
         report.event_count = main.events.len() as u64;
-        report.frozen_vertex_count = main.stop.iter().filter(|&&t| t < 1.0).count() as u64;
+        report.frozen_vertex_count = scales.iter().filter(|&&a| a < 1.0).count() as u64;
         report.candidate_pair_count = main.stats.candidate_count;
         report.excluded_pair_count = main.stats.excluded_count;
         report.mush_contact_count = main.stats.start_contact_count;
@@ -261,7 +273,10 @@ impl CollisionResolver {
             return;
         }
         let clock = Instant::now();
-        let affected = quality::affected_vertices(topology, scales, self.roi.as_deref());
+        let mut affected = quality::affected_vertices(topology, scales, self.roi.as_deref());
+        for (a, &on_boundary) in affected.iter_mut().zip(&self.boundary) {
+            *a &= !on_boundary;
+        }
         let target = quality::tangential_target(topology, current, &affected, iterations);
         self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
         let pass = self.run_sweep(topology, current, &target);
@@ -303,6 +318,17 @@ fn validate(topology: &Topology, settings: &CollisionSettings) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Flags the welded vertices on a boundary edge.
+fn boundary_vertices(topology: &Topology) -> Vec<bool> {
+    let mut on_boundary = vec![false; topology.vertex_count()];
+    for &e in &topology.boundary_edges {
+        for v in topology.edges[e as usize] {
+            on_boundary[v as usize] = true;
+        }
+    }
+    on_boundary
 }
 
 /// Length of the diagonal of the rest mesh's bounding box.

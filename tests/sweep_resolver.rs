@@ -1,0 +1,229 @@
+//! The resolver on synthetic motions whose answer is known: a sheet pushed through another,
+//! a motion with no contact, a mush that already intersects, a rest mesh with an overlap,
+//! and a region-of-interest mask.
+
+use deltamush::deformer::EvaluationReport;
+use deltamush::intersections::find_self_intersections;
+use deltamush::settings::CollisionSettings;
+use deltamush::sweep::CollisionResolver;
+use deltamush::topology::{FaceList, Topology};
+use glam::Vec3;
+
+/// An `n` x `n` grid of quads (as pairs of triangles) on `[0, 1]^2` at height `z`, with its
+/// vertex ids starting at `first`.
+fn sheet(n: u32, z: f32, first: u32) -> (Vec<Vec3>, Vec<u32>) {
+    let mut points = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            points.push(Vec3::new(i as f32 / n as f32, j as f32 / n as f32, z));
+        }
+    }
+    let id = |i: u32, j: u32| first + j * (n + 1) + i;
+    let mut indices = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            indices.extend([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            indices.extend([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    (points, indices)
+}
+
+/// Two sheets: A at z = 0 and B at `z_b`, slightly smaller and offset so no vertex of one
+/// lies exactly above an edge of the other.
+fn two_sheets(z_b: f32) -> (Vec<Vec3>, Vec<u32>, usize) {
+    let (mut points, mut indices) = sheet(8, 0.0, 0);
+    let count_a = points.len();
+    let (b, b_indices) = sheet(6, z_b, count_a as u32);
+    points.extend(
+        b.iter()
+            .map(|p| Vec3::new(p.x * 0.7 + 0.13, p.y * 0.7 + 0.11, p.z)),
+    );
+    indices.extend(b_indices);
+    (points, indices, count_a)
+}
+
+fn topology_of(points: &[Vec3], indices: &[u32]) -> Topology {
+    Topology::build(
+        points,
+        FaceList {
+            sizes: None,
+            indices,
+        },
+        -1.0,
+    )
+    .expect("valid mesh")
+}
+
+/// Moves sheet B (vertices from `count_a`) by `dz`.
+fn moved(points: &[Vec3], count_a: usize, dz: f32) -> Vec<Vec3> {
+    points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| if i >= count_a { *p + Vec3::Z * dz } else { *p })
+        .collect()
+}
+
+fn resolve(
+    topology: &Topology,
+    settings: &CollisionSettings,
+    mush: &[Vec3],
+    full: &[Vec3],
+) -> (Vec<Vec3>, EvaluationReport, CollisionResolver) {
+    let mut resolver = CollisionResolver::new(topology, settings).expect("resolver");
+    let mut positions = full.to_vec();
+    let mut report = EvaluationReport::default();
+    resolver.resolve(topology, mush, &mut positions, &mut report);
+    (positions, report, resolver)
+}
+
+#[test]
+fn a_sheet_pushed_through_another_stops_above_it() {
+    let (rest, indices, count_a) = two_sheets(0.5);
+    let topology = topology_of(&rest, &indices);
+    // B's left side is pushed through A, its right side stays above.
+    let bent = |p: &Vec3| Vec3::new(p.x, p.y, -0.3 + 1.2 * (p.x - 0.48));
+    let full: Vec<Vec3> = (0..rest.len())
+        .map(|i| {
+            if i >= count_a {
+                bent(&rest[i])
+            } else {
+                rest[i]
+            }
+        })
+        .collect();
+    assert!(
+        !find_self_intersections(&topology, &full).is_empty(),
+        "the unresolved motion intersects"
+    );
+    let settings = CollisionSettings::default();
+    let (out, report, resolver) = resolve(&topology, &settings, &rest, &full);
+    assert!(
+        find_self_intersections(&topology, &out).is_empty(),
+        "resolved result is free"
+    );
+    assert!(report.event_count > 0 && report.frozen_vertex_count > 0);
+    // The leftmost B vertices (x = 0.13) travel from z = 0.5 to z = -0.72 and stop at about
+    // 0.5 / 1.22 of the way.
+    assert!(
+        report.min_delta_scale < 0.45 && report.min_delta_scale > 0.3,
+        "{report:?}"
+    );
+    // Every B vertex stays above A, with (about) the minimum separation kept.
+    let diagonal = 2f32.sqrt() * (1.0f32 + 0.25).sqrt();
+    let gap = settings.min_separation * diagonal;
+    for (i, p) in out.iter().enumerate().skip(count_a) {
+        assert!(
+            p.z >= gap * 0.5 && p.z <= 0.5,
+            "vertex {i} at {p}: gap {gap}"
+        );
+    }
+    // Sheet A does not move (its motion is empty).
+    assert_eq!(&out[..count_a], &rest[..count_a]);
+    let scales = resolver.delta_scales();
+    assert_eq!(scales.len(), topology.vertex_count());
+    let left: Vec<usize> = (count_a..rest.len()).filter(|&i| rest[i].x < 0.5).collect();
+    assert!(left.len() > 10);
+    for i in left {
+        assert!(scales[i] < 0.75, "vertex {i}: scale {}", scales[i]);
+    }
+    let events = resolver.collisions();
+    assert!(!events.is_empty());
+    let main = &events[..report.event_count as usize];
+    assert!(
+        main.windows(2).all(|w| w[0].time <= w[1].time),
+        "events in time order"
+    );
+}
+
+#[test]
+fn a_free_motion_is_left_exactly_alone() {
+    let (rest, indices, count_a) = two_sheets(0.5);
+    let topology = topology_of(&rest, &indices);
+    let full = moved(&rest, count_a, 0.3);
+    let (out, report, resolver) = resolve(&topology, &CollisionSettings::default(), &rest, &full);
+    assert_eq!(out, full);
+    assert_eq!(report.event_count, 0);
+    assert_eq!(report.min_delta_scale, 1.0);
+    assert!(resolver.delta_scales().iter().all(|&a| a == 1.0));
+}
+
+#[test]
+fn a_mush_that_already_intersects_is_reported_not_frozen() {
+    // B tilted through A at the start: the mush intersects.
+    let (rest, indices, count_a) = two_sheets(0.5);
+    let topology = topology_of(&rest, &indices);
+    let tilt = |p: &Vec3| Vec3::new(p.x, p.y, p.z - 0.5 + (p.x - 0.48) * 0.8);
+    let mush: Vec<Vec3> = rest
+        .iter()
+        .enumerate()
+        .map(|(i, p)| if i >= count_a { tilt(p) } else { *p })
+        .collect();
+    assert!(!find_self_intersections(&topology, &mush).is_empty());
+    let full = moved(&mush, count_a, 0.05);
+    let (_, report, resolver) = resolve(&topology, &CollisionSettings::default(), &mush, &full);
+    assert!(report.mush_contact_count > 0, "{report:?}");
+    let frozen_at_start = resolver
+        .delta_scales()
+        .iter()
+        .filter(|&&a| a == 0.0)
+        .count();
+    assert!(
+        frozen_at_start < (topology.vertex_count() - count_a) / 2,
+        "{frozen_at_start} vertices frozen at the mush"
+    );
+}
+
+#[test]
+fn pairs_intersecting_in_the_rest_mesh_are_excluded() {
+    // Rest: B crosses A (an artist's overlap); the motion pushes B further through A.
+    let (flat, indices, count_a) = two_sheets(0.0);
+    let rest: Vec<Vec3> = flat
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            if i >= count_a {
+                *p + Vec3::Z * (p.x - 0.48)
+            } else {
+                *p
+            }
+        })
+        .collect();
+    let topology = topology_of(&rest, &indices);
+    assert!(!find_self_intersections(&topology, &rest).is_empty());
+    let full = moved(&rest, count_a, -0.1);
+    let (_, report, resolver) = resolve(&topology, &CollisionSettings::default(), &rest, &full);
+    assert!(resolver.rest_intersection_count() > 0);
+    assert!(report.excluded_pair_count > 0, "{report:?}");
+    // The overlap is not a reason to freeze: only vertices near the crossing stop, and B's
+    // far side keeps (nearly, after scale smoothing) its whole delta.
+    assert!(
+        report.frozen_vertex_count * 4 < rest.len() as u64,
+        "{report:?}"
+    );
+    let scales = resolver.delta_scales();
+    for i in count_a..rest.len() {
+        if rest[i].x > 0.75 {
+            assert!(scales[i] > 0.9, "vertex {i} at {}: {}", rest[i], scales[i]);
+        }
+    }
+}
+
+#[test]
+fn a_mask_outside_the_contact_leaves_it_unresolved() {
+    let (rest, indices, count_a) = two_sheets(0.5);
+    let topology = topology_of(&rest, &indices);
+    let full = moved(&rest, count_a, -1.0);
+    let settings = CollisionSettings {
+        mask: Some(vec![0.0; rest.len()]),
+        ..CollisionSettings::default()
+    };
+    let (out, report, _) = resolve(&topology, &settings, &rest, &full);
+    assert_eq!(out, full);
+    assert_eq!(report.event_count, 0);
+    let wrong = CollisionSettings {
+        mask: Some(vec![1.0; 3]),
+        ..CollisionSettings::default()
+    };
+    assert!(CollisionResolver::new(&topology, &wrong).is_err());
+}
