@@ -25,7 +25,7 @@ use crate::ccd::broad::SweptMesh;
 use crate::ccd::narrow::CcdOptions;
 use crate::sweep::Collision;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
-use crate::sweep::separation::provably_apart;
+use crate::sweep::separation::{apart_during, contact_free_until, provably_apart};
 
 /// Distances and CCD limits of one sweep, in the units of the coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,6 +62,9 @@ pub struct SweepStats {
     pub start_contact_count: u64,
     /// Candidates proved apart by the distance filter, without a narrow phase.
     pub filtered_count: u64,
+    /// Candidates settled by the relative-motion bound for the initial motion (they stay
+    /// live, and are tested again if a vertex freezes).
+    pub moving_apart_count: u64,
     /// Narrow-phase queries run (initial and recomputed).
     pub query_count: u64,
     /// Milliseconds in the broad phase.
@@ -98,14 +101,29 @@ enum Start {
     Excluded,
     /// Not resolved here: dropped.
     Ignored,
-    /// Swept with this separation; first TOI if the CCD reported a hit.
-    Live { separation: f64, toi: Option<f64> },
+    /// Swept with this separation; `next` is its first queue entry, if any; `queried` is
+    /// false when the bounds settled it without a narrow phase.
+    Live {
+        separation: f64,
+        next: Option<Pending>,
+        queried: bool,
+    },
 }
 
-/// A queued event: a pair's conservative TOI in global time, valid while `version` matches.
+/// A pair's next time of interest: its conservative TOI (`exact`), or a time before which
+/// it provably stays apart, where its narrow phase is run when the sweep gets there. Most
+/// pairs freeze or are recomputed before their bound comes up, and never need a query.
+#[derive(Clone, Copy, Debug)]
+struct Pending {
+    time: f64,
+    exact: bool,
+}
+
+/// A queue entry of a pair, valid while `version` matches the pair's.
 #[derive(Clone, Copy, Debug)]
 struct Entry {
     time: f64,
+    exact: bool,
     pair: u32,
     version: u32,
 }
@@ -184,7 +202,8 @@ fn count_starts(starts: &[Start], stats: &mut SweepStats) {
             Start::Apart => stats.filtered_count += 1,
             Start::Contact => stats.start_contact_count += 1,
             Start::Excluded => stats.excluded_count += 1,
-            Start::Live { .. } => stats.query_count += 1,
+            Start::Live { queried: true, .. } => stats.query_count += 1,
+            Start::Live { queried: false, .. } => stats.moving_apart_count += 1,
             Start::Ignored => {}
         }
     }
@@ -227,23 +246,42 @@ fn initial_state(
         return Start::Apart;
     }
     let end = corners(mesh.end, pair);
+    if apart_during(pair.kind, &start, &end, contact, params.slack) {
+        // Apart under this motion only: it stays live, to be tested again if a vertex freezes.
+        return live(params.min_separation, None, false);
+    }
+    let free = contact_free_until(pair.kind, &start, &end, contact, params.slack);
+    if free > 0.0 {
+        let next = (free < 1.0).then_some(Pending {
+            time: free,
+            exact: false,
+        });
+        return live(params.min_separation, next, false);
+    }
     for level in SEPARATION_LEVELS {
         let separation = params.min_separation * level;
         let result = pair.ccd(start, end, &options(params, separation));
         if !result.hit {
-            return Start::Live {
-                separation,
-                toi: None,
-            };
+            return live(separation, None, true);
         }
         if result.toi > 0.0 {
-            return Start::Live {
-                separation,
-                toi: Some(result.toi),
+            let next = Pending {
+                time: result.toi,
+                exact: true,
             };
+            return live(separation, Some(next), true);
         }
     }
     Start::Contact
+}
+
+/// A [`Start::Live`].
+fn live(separation: f64, next: Option<Pending>, queried: bool) -> Start {
+    Start::Live {
+        separation,
+        next,
+        queried,
+    }
 }
 
 /// The mutable state of the event loop.
@@ -279,11 +317,17 @@ impl<'a> EventLoop<'a> {
         let mut heap = BinaryHeap::new();
         let mut separation = vec![f64::NAN; pairs.len()];
         for (index, start) in starts.iter().enumerate() {
-            if let Start::Live { separation: s, toi } = *start {
+            if let Start::Live {
+                separation: s,
+                next,
+                ..
+            } = *start
+            {
                 separation[index] = s;
-                if let Some(time) = toi {
+                if let Some(next) = next {
                     heap.push(Entry {
-                        time,
+                        time: next.time,
+                        exact: next.exact,
                         pair: index as u32,
                         version: 0,
                     });
@@ -311,7 +355,11 @@ impl<'a> EventLoop<'a> {
             if entry.version != self.version[entry.pair as usize] {
                 continue;
             }
-            self.resolve(entry);
+            if entry.exact {
+                self.resolve(entry);
+            } else {
+                self.refine(entry);
+            }
         }
     }
 
@@ -365,15 +413,49 @@ impl<'a> EventLoop<'a> {
         }
         let start = pair.vertices.map(|v| self.position(v, now));
         let end = pair.vertices.map(|v| self.position(v, 1.0));
+        let separation = self.separation[i];
+        let contact = separation * 3f64.sqrt();
+        if apart_during(pair.kind, &start, &end, contact, self.params.slack) {
+            return;
+        }
+        let free = contact_free_until(pair.kind, &start, &end, contact, self.params.slack);
+        if free >= 1.0 {
+            return;
+        }
+        if free > 0.0 {
+            self.push(index, now + free * remaining, false);
+        } else {
+            self.query(index, now);
+        }
+    }
+
+    /// Runs the narrow phase of pair `index` from global time `from` on (no contact before
+    /// it) and queues its TOI.
+    fn query(&mut self, index: u32, from: f64) {
+        let i = index as usize;
+        let pair = self.pairs[i];
+        let start = pair.vertices.map(|v| self.position(v, from));
+        let end = pair.vertices.map(|v| self.position(v, 1.0));
         self.queries += 1;
         let result = pair.ccd(start, end, &options(self.params, self.separation[i]));
         if result.hit {
-            self.heap.push(Entry {
-                time: now + result.toi * remaining,
-                pair: index,
-                version: self.version[i],
-            });
+            self.push(index, from + result.toi * (1.0 - from), true);
         }
+    }
+
+    /// A pair's bound came up: its narrow phase runs now, from the bound's time.
+    fn refine(&mut self, entry: Entry) {
+        self.query(entry.pair, entry.time.clamp(0.0, 1.0));
+    }
+
+    /// Queues pair `index` at global `time` with its current version.
+    fn push(&mut self, index: u32, time: f64, exact: bool) {
+        self.heap.push(Entry {
+            time,
+            exact,
+            pair: index,
+            version: self.version[index as usize],
+        });
     }
 
     /// Where vertex `v` is at global time `t` under the current freezing.

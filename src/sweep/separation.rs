@@ -2,55 +2,78 @@
 //! two elements at the start, minus how far their vertices travel, stays above the contact
 //! distance. Used to skip the narrow phase for pairs whose vertices barely move.
 //!
-//! Moving every vertex of an element by at most `r` moves every point of it by at most `r`
-//! (points are convex combinations), so the distance of two elements changes by at most
-//! the sum of the largest displacements of their vertices.
+//! Two bounds, both from points of an element being convex combinations of its corners:
+//! - [`provably_apart`]: moving every corner of an element by at most `r` moves every point
+//!   of it by at most `r`, so the distance of two elements changes by at most the sum of the
+//!   largest corner displacements. This holds for any motion whose corners stay within those
+//!   distances of their starts (every later, partly frozen, motion of the sweep).
+//! - [`linearly_apart`]: under one linear motion, the gap vector between a point of one
+//!   element and a point of the other moves with a convex combination of the corners'
+//!   *relative* displacements, so the distance changes by at most the largest relative
+//!   displacement. A region moving nearly rigidly passes this test; it holds only for that
+//!   motion, so a pair must be tested again when one of its vertices freezes.
 
 use glam::DVec3;
 
 use crate::sweep::CollisionKind;
 
-/// Euclidean distance from `p` to the closed triangle `(a, b, c)` (closest-point regions).
+/// Euclidean distance from `p` to the closed triangle `(a, b, c)`.
 pub fn point_triangle_distance(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    (p - closest_on_triangle(p, a, b, c)).length()
+}
+
+/// The point of the closed triangle `(a, b, c)` closest to `p` (by its Voronoi regions).
+pub fn closest_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
     let (ab, ac, ap) = (b - a, c - a, p - a);
     let (d1, d2) = (ab.dot(ap), ac.dot(ap));
     if d1 <= 0.0 && d2 <= 0.0 {
-        return ap.length();
+        return a;
     }
     let bp = p - b;
     let (d3, d4) = (ab.dot(bp), ac.dot(bp));
     if d3 >= 0.0 && d4 <= d3 {
-        return bp.length();
+        return b;
     }
     let cp = p - c;
     let (d5, d6) = (ab.dot(cp), ac.dot(cp));
     if d6 >= 0.0 && d5 <= d6 {
-        return cp.length();
+        return c;
     }
     let vc = d1 * d4 - d3 * d2;
     if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return point_segment_distance(p, a, b);
+        return closest_on_segment(p, a, b);
     }
     let vb = d5 * d2 - d1 * d6;
     if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return point_segment_distance(p, a, c);
+        return closest_on_segment(p, a, c);
     }
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
-        return point_segment_distance(p, b, c);
+        return closest_on_segment(p, b, c);
     }
     let normal = ab.cross(ac);
-    let area2 = normal.length();
+    let area2 = normal.length_squared();
     if area2 == 0.0 {
-        return point_segment_distance(p, a, b)
-            .min(point_segment_distance(p, a, c))
-            .min(point_segment_distance(p, b, c));
+        return [(a, b), (a, c), (b, c)]
+            .map(|(x, y)| closest_on_segment(p, x, y))
+            .into_iter()
+            .min_by(|x, y| {
+                (p - *x)
+                    .length_squared()
+                    .total_cmp(&(p - *y).length_squared())
+            })
+            .unwrap_or(a);
     }
-    ap.dot(normal).abs() / area2
+    p - normal * (ap.dot(normal) / area2)
 }
 
 /// Euclidean distance from `p` to the closed segment `(a, b)`.
 pub fn point_segment_distance(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+    (closest_on_segment(p, a, b) - p).length()
+}
+
+/// The point of the closed segment `(a, b)` closest to `p`.
+pub fn closest_on_segment(p: DVec3, a: DVec3, b: DVec3) -> DVec3 {
     let ab = b - a;
     let len2 = ab.length_squared();
     let t = if len2 > 0.0 {
@@ -58,11 +81,17 @@ pub fn point_segment_distance(p: DVec3, a: DVec3, b: DVec3) -> f64 {
     } else {
         0.0
     };
-    (a + ab * t - p).length()
+    a + ab * t
 }
 
 /// Euclidean distance between the closed segments `(p0, p1)` and `(q0, q1)`.
 pub fn segment_segment_distance(p0: DVec3, p1: DVec3, q0: DVec3, q1: DVec3) -> f64 {
+    let (a, b) = closest_between_segments(p0, p1, q0, q1);
+    (a - b).length()
+}
+
+/// The closest points of the closed segments `(p0, p1)` and `(q0, q1)`.
+pub fn closest_between_segments(p0: DVec3, p1: DVec3, q0: DVec3, q1: DVec3) -> (DVec3, DVec3) {
     let (u, v, w) = (p1 - p0, q1 - q0, p0 - q0);
     let (a, b, c) = (u.dot(u), u.dot(v), v.dot(v));
     let (d, e) = (u.dot(w), v.dot(w));
@@ -83,14 +112,22 @@ pub fn segment_segment_distance(p0: DVec3, p1: DVec3, q0: DVec3, q1: DVec3) -> f
     } else {
         0.0
     };
-    let clamped = (p0 + u * s - (q0 + v * t)).length();
-    // The alternating clamp above is exact except for (near-)parallel segments, where the
-    // endpoint distances below bound the true one from above; the minimum is the distance.
-    clamped
-        .min(point_segment_distance(p0, q0, q1))
-        .min(point_segment_distance(p1, q0, q1))
-        .min(point_segment_distance(q0, p0, p1))
-        .min(point_segment_distance(q1, p0, p1))
+    // The alternating clamp is exact except for (near-)parallel segments, where an endpoint
+    // against the other segment is the answer; the best of all candidates is the closest.
+    [
+        (p0 + u * s, q0 + v * t),
+        (p0, closest_on_segment(p0, q0, q1)),
+        (p1, closest_on_segment(p1, q0, q1)),
+        (closest_on_segment(q0, p0, p1), q0),
+        (closest_on_segment(q1, p0, p1), q1),
+    ]
+    .into_iter()
+    .min_by(|x, y| {
+        (x.0 - x.1)
+            .length_squared()
+            .total_cmp(&(y.0 - y.1).length_squared())
+    })
+    .unwrap_or((p0, q0))
 }
 
 /// Distance between the two elements of a pair (`kind`, four corner positions).
@@ -115,6 +152,137 @@ pub fn provably_apart(
         CollisionKind::EdgeEdge => travel[0].max(travel[1]) + travel[2].max(travel[3]),
     };
     element_distance(kind, start) > reach + contact + slack
+}
+
+/// The largest displacement of a corner of one element relative to a corner of the other.
+fn relative_reach(kind: CollisionKind, start: &[DVec3; 4], end: &[DVec3; 4]) -> f64 {
+    let u: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
+    let split = match kind {
+        CollisionKind::VertexFace => 1,
+        CollisionKind::EdgeEdge => 2,
+    };
+    let mut reach: f64 = 0.0;
+    for a in &u[..split] {
+        for b in &u[split..] {
+            reach = reach.max((*a - *b).length());
+        }
+    }
+    reach
+}
+
+/// Whether the pair moving linearly from `start` to `end` provably never comes within
+/// `contact` (Euclidean) of touching; `slack` absorbs rounding.
+pub fn linearly_apart(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    contact: f64,
+    slack: f64,
+) -> bool {
+    element_distance(kind, start) > relative_reach(kind, start, end) + contact + slack
+}
+
+/// A time in `[0, 1]` of the linear motion from `start` to `end` before which the pair
+/// provably stays farther apart than `contact`: the distance shrinks at most at the largest
+/// relative corner speed. 0 when it may already be in contact, above 1 when never.
+pub fn contact_free_until(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    contact: f64,
+    slack: f64,
+) -> f64 {
+    let margin = element_distance(kind, start) - contact - slack;
+    let reach = relative_reach(kind, start, end);
+    if margin <= 0.0 {
+        0.0
+    } else if reach <= 0.0 {
+        f64::INFINITY
+    } else {
+        margin / reach
+    }
+}
+
+/// The two elements' corners: `(first, second)`.
+fn split(kind: CollisionKind, x: &[DVec3; 4]) -> (&[DVec3], &[DVec3]) {
+    match kind {
+        CollisionKind::VertexFace => (&x[..1], &x[1..]),
+        CollisionKind::EdgeEdge => (&x[..2], &x[2..]),
+    }
+}
+
+/// Which side of the other element along unit `axis` the first lies on, by more than `gap`:
+/// +1 above, -1 below, 0 neither.
+fn side_along(axis: DVec3, kind: CollisionKind, x: &[DVec3; 4], gap: f64) -> i32 {
+    let (a, b) = split(kind, x);
+    let extent = |points: &[DVec3]| {
+        points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let d = axis.dot(*p);
+                (lo.min(d), hi.max(d))
+            })
+    };
+    let ((a_lo, a_hi), (b_lo, b_hi)) = (extent(a), extent(b));
+    if a_lo - b_hi > gap {
+        1
+    } else if b_lo - a_hi > gap {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Directions likely to separate the pair at `x`: the plane normal (triangle, or the cross
+/// product of the edges) and the direction between the closest points.
+fn candidate_axes(kind: CollisionKind, x: &[DVec3; 4]) -> [DVec3; 2] {
+    match kind {
+        CollisionKind::VertexFace => [
+            (x[2] - x[1]).cross(x[3] - x[1]),
+            x[0] - closest_on_triangle(x[0], x[1], x[2], x[3]),
+        ],
+        CollisionKind::EdgeEdge => {
+            let (p, q) = closest_between_segments(x[0], x[1], x[2], x[3]);
+            [(x[1] - x[0]).cross(x[3] - x[2]), p - q]
+        }
+    }
+}
+
+/// Whether some fixed axis separates the pair by more than `contact` at both ends of one
+/// linear motion, which proves it separated throughout: along a fixed axis, the lowest point
+/// of an element is the minimum of its corners' linear paths (concave in time) and the
+/// highest the maximum (convex), so the gap between the elements is concave in time and
+/// stays above its smaller end value.
+pub fn axis_separated(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    contact: f64,
+    slack: f64,
+) -> bool {
+    let [n0, d0] = candidate_axes(kind, start);
+    let [n1, d1] = candidate_axes(kind, end);
+    [n0, d0, n1, d1].into_iter().any(|axis| {
+        let axis = axis.normalize_or_zero();
+        if axis == DVec3::ZERO {
+            return false;
+        }
+        let first = side_along(axis, kind, start, contact + slack);
+        first != 0 && first == side_along(axis, kind, end, contact + slack)
+    })
+}
+
+/// Whether the pair moving linearly from `start` to `end` is proved apart by any bound that
+/// holds for that motion only ([`linearly_apart`] or [`axis_separated`]).
+pub fn apart_during(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    contact: f64,
+    slack: f64,
+) -> bool {
+    axis_separated(kind, start, end, contact, slack)
+        || linearly_apart(kind, start, end, contact, slack)
 }
 
 #[cfg(test)]
@@ -167,6 +335,51 @@ mod tests {
                 assert!(approx - exact < 0.05, "{kind:?} {exact} vs {approx}");
             }
         }
+    }
+
+    #[test]
+    fn a_rigidly_moving_pair_is_apart_however_far_it_goes() {
+        let start = [DVec3::Z, DVec3::ZERO, DVec3::X, DVec3::Y];
+        let far = start.map(|p| p + DVec3::new(100.0, -50.0, 3.0));
+        let kind = CollisionKind::VertexFace;
+        assert!(linearly_apart(kind, &start, &far, 0.1, 1e-12));
+        assert!(!provably_apart(kind, &start, &[112.0; 4], 0.1, 1e-12));
+        let mut through = start;
+        through[0].z = -1.0;
+        assert!(!linearly_apart(kind, &start, &through, 0.1, 1e-12));
+        assert!(!axis_separated(kind, &start, &through, 0.1, 1e-12));
+        assert!(axis_separated(kind, &start, &far, 0.1, 1e-12));
+    }
+
+    #[test]
+    fn separating_axis_agrees_with_sampled_distances() {
+        // Random linear motions: whenever the axis test claims separation, the distance
+        // sampled along the motion stays above the contact distance.
+        let mut seed = 11u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut claimed = 0;
+        for _ in 0..2000 {
+            let start = [(); 4].map(|_| DVec3::new(next(), next(), next()));
+            let end: [DVec3; 4] =
+                std::array::from_fn(|k| start[k] + DVec3::new(next(), next(), next()) * 0.5);
+            for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
+                if !apart_during(kind, &start, &end, 0.05, 0.0) {
+                    continue;
+                }
+                claimed += 1;
+                for step in 0..=100 {
+                    let t = step as f64 / 100.0;
+                    let x: [DVec3; 4] = std::array::from_fn(|k| start[k].lerp(end[k], t));
+                    assert!(element_distance(kind, &x) > 0.05, "{kind:?} t={t}");
+                }
+            }
+        }
+        assert!(claimed > 500, "{claimed} pairs proved apart");
     }
 
     #[test]

@@ -1,0 +1,99 @@
+//! The resolver on the real characters over their animations (the manifest's sample
+//! times): per frame, intersecting face pairs of plain skinning, plain Delta Mush, the mush
+//! and ours. Ours must add no pair beyond those of the rest mesh on every frame whose mush
+//! adds none; frames whose mush already intersects are printed, not hidden.
+//!
+//! The 53k-vertex MakeHuman runs in `benches/sweep.rs` (and in the ignored test below).
+//! Print the table: `cargo test --release --test sweep_characters -- --nocapture --include-ignored`.
+#![cfg(feature = "cli")]
+
+mod character_rig;
+
+use character_rig::{manifest_lbs_pairs, manifest_samples, rig};
+use deltamush::settings::Settings;
+
+/// Runs every sampled frame of `file`, prints a table row per frame and checks the guarantee.
+fn check_character(file: &str) {
+    let mut rig = rig(file, &Settings::default());
+    let samples = manifest_samples(file, &rig.character);
+    assert!(!samples.is_empty(), "{file}: manifest sample times");
+    println!(
+        "\n{file}: {} welded vertices, {} rest pairs (excluded from resolution)",
+        rig.ours.topology().vertex_count(),
+        rig.rest_pairs.len()
+    );
+    println!(
+        "| animation | t | LBS (manifest) | LBS | DM | mush (new) | ours (new) | events | frozen | mush contacts | eval ms | collision ms | max dist | mean dist |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut clean_frames = 0;
+    for (animation, name, time) in samples {
+        let f = rig.frame(animation, time);
+        let listed = manifest_lbs_pairs(file, &name, time).map_or("-".into(), |n| n.to_string());
+        println!(
+            "| {name} | {time} | {listed} | {} | {} | {} ({}) | {} ({}) | {} | {} | {} | {:.1} | {:.1} | {:.2e} | {:.2e} |",
+            f.skinning,
+            f.delta_mush,
+            f.mush,
+            f.mush_new,
+            f.ours,
+            f.ours_new,
+            f.events,
+            f.frozen,
+            f.mush_contacts,
+            f.evaluate_ms,
+            f.collision_ms,
+            f.max_distance,
+            f.mean_distance
+        );
+        if f.mush_new == 0 {
+            clean_frames += 1;
+            assert_eq!(
+                f.ours_new, 0,
+                "{file} {name} t={time}: the mush adds no pair, ours must not either"
+            );
+        }
+        assert!(f.min_scale >= 0.0 && f.min_scale <= 1.0);
+    }
+    println!("{file}: {clean_frames} frames with a clean mush");
+}
+
+#[test]
+fn huesitos() {
+    check_character("huesitos.glb");
+}
+
+#[test]
+fn fox() {
+    check_character("Fox.glb");
+}
+
+#[test]
+fn cesium_man() {
+    check_character("CesiumMan.glb");
+}
+
+#[test]
+fn bcn_epileptic() {
+    check_character("BCN_Epileptic.glb");
+}
+
+#[test]
+fn makehuman() {
+    check_character("MakeHuman_female_game_engine.glb");
+}
+
+#[test]
+#[ignore = "53k vertices: slow in CI; the benchmark covers its worst poses"]
+fn makehuman_subdiv1() {
+    check_character("MakeHuman_female_game_engine_subdiv1.glb");
+}
+
+/// Delta scales between consecutive frames at 30 fps through the fold of huesitos.
+#[test]
+fn delta_scales_change_smoothly_between_frames() {
+    let mut rig = rig("huesitos.glb", &Settings::default());
+    let (max, mean) = rig.scale_flicker(0, 0.3, 0.9, 30.0);
+    println!("huesitos 0.3..0.9 s at 30 fps: delta-scale change max {max:.3}, mean {mean:.4}");
+    assert!(mean < 0.1, "mean change {mean}");
+}
