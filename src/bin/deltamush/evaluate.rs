@@ -1,0 +1,162 @@
+//! Evaluating frames: plain skinning, Delta Mush and the collision-resolved result side by
+//! side, each counted for self-intersections on the welded mesh.
+
+use std::time::Instant;
+
+use deltamush::deformer::EvaluationReport;
+use deltamush::gltf_import::Character;
+use deltamush::intersections::find_self_intersections;
+use deltamush::settings::Settings;
+use deltamush::topology::{FaceList, Topology};
+use deltamush::{Deformer, Result};
+use glam::Vec3;
+
+use crate::cli::DeformArgs;
+
+/// Intersecting face pairs of one frame at each stage of the pipeline.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StageCounts {
+    /// Plain linear blend skinning.
+    pub skinning: usize,
+    /// Delta Mush without collision resolution.
+    pub delta_mush: usize,
+    /// The output (Delta Mush with collisions resolved, unless turned off).
+    pub result: usize,
+    /// Pairs of the output that are not already intersecting in the rest mesh.
+    pub result_new: usize,
+}
+
+/// One evaluated frame.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// Animation time in seconds.
+    pub time: f64,
+    /// Output positions, one per input vertex, in bind space.
+    pub positions: Vec<Vec3>,
+    /// Intersection counts per stage.
+    pub counts: StageCounts,
+    /// The output deformer's report of this evaluation.
+    pub report: EvaluationReport,
+    /// Wall time of the output deformer's evaluation.
+    pub milliseconds: f64,
+}
+
+/// The deformers of a bake: one per stage that needs its own evaluation.
+pub struct Stages {
+    skinning: Deformer,
+    mush: Option<Deformer>,
+    result: Deformer,
+    rest_pairs: Vec<[u32; 2]>,
+}
+
+/// The settings of the output deformer for `args`.
+pub fn output_settings(args: &DeformArgs) -> Settings {
+    let mut settings = Settings::default();
+    settings.smoothing.iterations = if args.no_mush { 0 } else { args.iterations };
+    settings.collisions.enabled = !args.no_collisions;
+    settings
+}
+
+/// A bound deformer for `character` with `settings`.
+fn bound_deformer(character: &Character, weld: f32, settings: &Settings) -> Result<Deformer> {
+    let faces = FaceList {
+        sizes: None,
+        indices: &character.mesh.triangles,
+    };
+    let mut deformer = Deformer::new(&character.mesh.positions, faces, weld)?;
+    deformer.set_skin(character.to_skin()?)?;
+    deformer.bind(settings)?;
+    Ok(deformer)
+}
+
+/// Positions of the welded vertices of `topology`, taken from per-input-vertex `positions`.
+pub fn welded(topology: &Topology, positions: &[Vec3]) -> Vec<Vec3> {
+    topology
+        .representatives
+        .iter()
+        .map(|&r| positions[r as usize])
+        .collect()
+}
+
+/// Intersecting face pairs of `positions` (one per input vertex) on the welded mesh.
+pub fn intersecting_pairs(topology: &Topology, positions: &[Vec3]) -> Vec<[u32; 2]> {
+    find_self_intersections(topology, &welded(topology, positions))
+}
+
+/// How many of the sorted pairs `pairs` are not in the sorted list `known`.
+fn count_new(pairs: &[[u32; 2]], known: &[[u32; 2]]) -> usize {
+    pairs
+        .iter()
+        .filter(|p| known.binary_search(p).is_err())
+        .count()
+}
+
+impl Stages {
+    /// Binds the deformers for `character` with `args`.
+    pub fn new(character: &Character, args: &DeformArgs) -> Result<Self> {
+        let output = output_settings(args);
+        let mut plain = Settings::default();
+        plain.smoothing.iterations = 0;
+        plain.collisions.enabled = false;
+        let skinning = bound_deformer(character, args.weld, &plain)?;
+        let mush = (!args.no_mush && !args.no_collisions)
+            .then(|| {
+                let mut settings = output.clone();
+                settings.collisions.enabled = false;
+                bound_deformer(character, args.weld, &settings)
+            })
+            .transpose()?;
+        let result = bound_deformer(character, args.weld, &output)?;
+        let rest_pairs = intersecting_pairs(result.topology(), &character.mesh.positions);
+        Ok(Self {
+            skinning,
+            mush,
+            result,
+            rest_pairs,
+        })
+    }
+
+    /// The welded topology (shared by every stage).
+    pub fn topology(&self) -> &Topology {
+        self.result.topology()
+    }
+
+    /// Face pairs already intersecting in the rest mesh.
+    pub fn rest_pairs(&self) -> &[[u32; 2]] {
+        &self.rest_pairs
+    }
+
+    /// Evaluates every stage at `time` for bone matrices `bones`.
+    pub fn evaluate(&mut self, time: f64, bones: &[glam::Mat4]) -> Result<Frame> {
+        let n = self.result.input_vertex_count();
+        let mut skinned = vec![Vec3::ZERO; n];
+        self.skinning.evaluate(bones, &mut skinned)?;
+        let mut positions = vec![Vec3::ZERO; n];
+        let start = Instant::now();
+        self.result.evaluate(bones, &mut positions)?;
+        let milliseconds = start.elapsed().as_secs_f64() * 1e3;
+        let topology = self.result.topology();
+        let skinning = intersecting_pairs(topology, &skinned).len();
+        let result_pairs = intersecting_pairs(topology, &positions);
+        let delta_mush = match &mut self.mush {
+            Some(mush) => {
+                let mut mushed = vec![Vec3::ZERO; n];
+                mush.evaluate(bones, &mut mushed)?;
+                intersecting_pairs(topology, &mushed).len()
+            }
+            None => result_pairs.len(),
+        };
+        Ok(Frame {
+            time,
+            counts: StageCounts {
+                skinning,
+                delta_mush,
+                result: result_pairs.len(),
+                result_new: count_new(&result_pairs, &self.rest_pairs),
+            },
+            positions,
+            report: *self.result.report(),
+            milliseconds,
+        })
+    }
+}

@@ -1,0 +1,50 @@
+//! The short table printed at the end of a bake.
+
+use crate::evaluate::Frame;
+
+/// Median of `values` (0 when empty).
+fn median(values: &mut [f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    let mid = values.len() / 2;
+    if values.len() % 2 == 1 {
+        values[mid]
+    } else {
+        0.5 * (values[mid - 1] + values[mid])
+    }
+}
+
+/// One row of the table: a stage's total, worst frame, and frames with new pairs.
+fn row(label: &str, counts: impl Iterator<Item = usize> + Clone, rest: usize) -> String {
+    let total: usize = counts.clone().sum();
+    let worst = counts.clone().max().unwrap_or(0);
+    let above_rest = counts.filter(|&c| c > rest).count();
+    format!("  {label:<12} {total:>12} {worst:>12} {above_rest:>18}")
+}
+
+/// The summary table of `frames` (rest intersections `rest`) as lines of text.
+pub fn table(frames: &[Frame], rest: usize) -> String {
+    let mut lines = vec![format!(
+        "  {:<12} {:>12} {:>12} {:>18}",
+        "stage", "pairs (sum)", "worst frame", "frames above rest"
+    )];
+    let counts = || frames.iter().map(|f| f.counts);
+    lines.push(row("skinning", counts().map(|c| c.skinning), rest));
+    lines.push(row("delta mush", counts().map(|c| c.delta_mush), rest));
+    lines.push(row("result", counts().map(|c| c.result), rest));
+    let events: u64 = frames.iter().map(|f| f.report.event_count).sum();
+    let mut ms: Vec<f64> = frames.iter().map(|f| f.milliseconds).collect();
+    let max_ms = ms.iter().copied().fold(0.0, f64::max);
+    let median_ms = median(&mut ms);
+    let new: usize = frames.iter().map(|f| f.counts.result_new).sum();
+    lines.push(format!(
+        "  {} frames; rest pose has {rest} intersecting pairs; result pairs not in the rest pose: {new} (sum)",
+        frames.len()
+    ));
+    lines.push(format!(
+        "  collision events: {events}; deformer time per frame: median {median_ms:.1} ms, max {max_ms:.1} ms"
+    ));
+    lines.join("\n")
+}
