@@ -23,7 +23,7 @@ mod mesh;
 mod nodes;
 mod source;
 
-pub use animation::{Animation, Channel, Interpolation, Property, Sampler};
+pub use animation::{Animation, Channel, Interpolation, Property, Sampler, read_animations};
 pub use character::Character;
 pub use mesh::{PrimitiveRange, SkinnedMesh};
 pub use nodes::{LocalTransform, NodeTree};

@@ -232,11 +232,9 @@ impl Animation {
     }
 }
 
-/// Reads every animation of a document.
-pub(crate) fn read_animations(
-    document: &gltf::Document,
-    buffers: &[Vec<u8>],
-) -> Result<Vec<Animation>> {
+/// Reads every animation of a document (`buffers` indexed like its buffers); morph-target
+/// weight channels are skipped.
+pub fn read_animations(document: &gltf::Document, buffers: &[Vec<u8>]) -> Result<Vec<Animation>> {
     document
         .animations()
         .map(|animation| {

@@ -1,0 +1,407 @@
+//! The `deltamush` command end to end: every shared asset bakes; the OBJ frames are what the
+//! library computes; the GLB passes the glTF reader and its morph targets play back the baked
+//! positions; the report has the fixed fields and its counts agree with the library's check;
+//! bad input fails clearly and writes nothing.
+#![cfg(feature = "cli")]
+
+mod gltf_support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use deltamush::Deformer;
+use deltamush::gltf_import::{Character, GltfSource, NodeTree, read_animations};
+use deltamush::intersections::find_self_intersections;
+use deltamush::settings::Settings;
+use deltamush::topology::{FaceList, Topology};
+use glam::Vec3;
+use gltf_support::{assets, data_dir, synthetic};
+use serde_json::Value;
+
+/// Runs the command with `args`.
+fn deltamush(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_deltamush"))
+        .args(args)
+        .output()
+        .expect("the deltamush binary runs")
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dm_cli_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn s(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// Positions of an OBJ file's `v` lines.
+fn read_obj(path: &Path) -> (Vec<Vec3>, Vec<u32>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut positions = Vec::new();
+    let mut faces = Vec::new();
+    for line in text.lines() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => {
+                let c: Vec<f32> = words.map(|w| w.parse().unwrap()).collect();
+                positions.push(Vec3::new(c[0], c[1], c[2]));
+            }
+            Some("f") => faces.extend(words.map(|w| w.parse::<u32>().unwrap() - 1)),
+            _ => {}
+        }
+    }
+    (positions, faces)
+}
+
+fn load(path: &Path) -> Character {
+    Character::load_first(&GltfSource::open(path).unwrap()).unwrap()
+}
+
+/// Bakes `input` for a few frames with every output; returns (report, obj frames).
+fn bake(input: &Path, dir: &Path, extra: &[&str]) -> (Value, Vec<Vec<Vec3>>) {
+    let out = dir.join("out.glb");
+    let obj = dir.join("obj");
+    let report = dir.join("report.json");
+    let mut args = vec!["bake", s(input), "--out", s(&out), "--obj-dir", s(&obj)];
+    args.extend(["--report", s(&report)]);
+    args.extend(extra);
+    let output = deltamush(&args);
+    assert!(
+        output.status.success(),
+        "{}: {}",
+        input.display(),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let report: Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let frames = report["frames"].as_array().unwrap().len();
+    let objs = (0..frames)
+        .map(|k| read_obj(&obj.join(format!("frame_{k:04}.obj"))).0)
+        .collect();
+    (report, objs)
+}
+
+/// The library's own result at `time`: a deformer bound with the default settings.
+fn library_frame(
+    character: &Character,
+    animation: Option<usize>,
+    time: f64,
+) -> (Vec<Vec3>, Topology) {
+    let faces = FaceList {
+        sizes: None,
+        indices: &character.mesh.triangles,
+    };
+    let mut deformer = Deformer::new(&character.mesh.positions, faces, 1e-6).unwrap();
+    deformer.set_skin(character.to_skin().unwrap()).unwrap();
+    deformer.bind(&Settings::default()).unwrap();
+    let mut out = vec![Vec3::ZERO; character.mesh.positions.len()];
+    deformer
+        .evaluate(&character.bone_matrices_at(animation, time), &mut out)
+        .unwrap();
+    (out, deformer.topology().clone())
+}
+
+fn welded(topology: &Topology, positions: &[Vec3]) -> Vec<Vec3> {
+    topology
+        .representatives
+        .iter()
+        .map(|&r| positions[r as usize])
+        .collect()
+}
+
+/// Checks the output GLB: valid for the gltf crate, baked nodes unskinned, one-hot weights
+/// keyed at the frame times, and base + target k at the node's world matrix equal to frame
+/// k's positions in world space.
+fn check_glb_plays_back(glb: &Path, input: &Character, report: &Value, objs: &[Vec<Vec3>]) {
+    let out = GltfSource::open(glb).expect("the output passes the glTF reader");
+    let nodes = NodeTree::from_document(&out.document).unwrap();
+    let animations = read_animations(&out.document, &out.buffers).unwrap();
+    let baked = animations.len() - 1;
+    let frames = objs.len();
+    let times: Vec<f64> = report["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["time"].as_f64().unwrap())
+        .collect();
+    let to_world = input.bind_to_world.as_mat4();
+    let scale = to_world
+        .transform_vector3(Vec3::splat(input.rest_diagonal()))
+        .length();
+    for range in &input.mesh.primitives {
+        let node = out.document.nodes().nth(range.node).unwrap();
+        assert!(
+            node.skin().is_none(),
+            "baked node {} is still skinned",
+            range.node
+        );
+        let mesh = out.document.meshes().nth(range.mesh).unwrap();
+        let primitive = mesh.primitives().nth(range.primitive).unwrap();
+        let reader = primitive.reader(|b| out.buffer_data(b));
+        let base: Vec<Vec3> = reader.read_positions().unwrap().map(Vec3::from).collect();
+        let targets: Vec<Vec<Vec3>> = reader
+            .read_morph_targets()
+            .map(|(p, _, _)| p.unwrap().map(Vec3::from).collect())
+            .collect();
+        assert_eq!(targets.len(), frames);
+        check_weights(&out, range.node, &times);
+        for (k, &time) in times.iter().enumerate() {
+            let mut pose = nodes.rest_pose();
+            animations[baked].apply(time, &mut pose);
+            let world = nodes.world_matrices(&pose)[range.node].as_mat4();
+            for v in 0..range.vertex_count {
+                let shown = world.transform_point3(base[v] + targets[k][v]);
+                let expected = to_world.transform_point3(objs[k][range.first_vertex + v]);
+                assert!(
+                    shown.distance(expected) < 1e-5 * scale,
+                    "frame {k} vertex {v}: {shown} vs {expected}"
+                );
+            }
+        }
+    }
+}
+
+/// The weights channel of `node` in the last animation: keyed at `times`, one-hot.
+fn check_weights(out: &GltfSource, node: usize, times: &[f64]) {
+    use gltf::animation::util::ReadOutputs;
+    let animation = out.document.animations().last().unwrap();
+    let channel = animation
+        .channels()
+        .find(|c| {
+            c.target().node().index() == node
+                && c.target().property() == gltf::animation::Property::MorphTargetWeights
+        })
+        .expect("a weights channel for every baked node");
+    let reader = channel.reader(|b| out.buffer_data(b));
+    let inputs: Vec<f32> = reader.read_inputs().unwrap().collect();
+    let expected: Vec<f32> = times.iter().map(|&t| t as f32).collect();
+    assert_eq!(inputs, expected);
+    let Some(ReadOutputs::MorphTargetWeights(weights)) = reader.read_outputs() else {
+        panic!()
+    };
+    let weights: Vec<f32> = weights.into_f32().collect();
+    let n = times.len();
+    for k in 0..n {
+        for t in 0..n {
+            assert_eq!(weights[k * n + t], if t == k { 1.0 } else { 0.0 });
+        }
+    }
+}
+
+#[test]
+fn every_shared_asset_bakes_and_plays_back() {
+    for (path, _) in assets() {
+        let name = path.file_stem().unwrap().to_str().unwrap().to_owned();
+        let dir = scratch(&name);
+        let (report, objs) = bake(&path, &dir, &["--max-frames", "3", "--fps", "10"]);
+        let character = load(&path);
+        assert_eq!(objs.len(), 3, "{name}");
+        assert_eq!(
+            report["vertices"].as_u64().unwrap() as usize,
+            character.mesh.positions.len()
+        );
+        check_glb_plays_back(&dir.join("out.glb"), &character, &report, &objs);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+#[test]
+fn obj_frames_and_report_counts_agree_with_the_library() {
+    let path = data_dir().join("assets/CesiumMan.glb");
+    let dir = scratch("cesium_library");
+    let (report, objs) = bake(&path, &dir, &["--pose", "0.5,1.0"]);
+    let character = load(&path);
+    let (_, faces) = read_obj(&dir.join("obj/frame_0000.obj"));
+    assert_eq!(
+        faces, character.mesh.triangles,
+        "faces are the input triangles in order"
+    );
+    let frames = report["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 2);
+    for (frame, obj) in frames.iter().zip(&objs) {
+        for key in ["time", "intersections", "events", "milliseconds"] {
+            assert!(frame.get(key).is_some(), "frame lacks {key}");
+        }
+        let time = frame["time"].as_f64().unwrap();
+        let (library, topology) = library_frame(&character, Some(0), time);
+        let error = gltf_support::max_distance(obj, &library) / character.rest_diagonal();
+        assert!(
+            error < 1e-6,
+            "t={time}: OBJ differs from the library by {error}"
+        );
+        let counted = find_self_intersections(&topology, &welded(&topology, obj)).len();
+        let reported = &frame["intersections"];
+        assert_eq!(
+            reported["result"].as_u64().unwrap() as usize,
+            counted,
+            "t={time}"
+        );
+        for key in ["skinning", "delta_mush", "result"] {
+            assert!(reported[key].is_u64(), "intersections lack {key}");
+        }
+    }
+    let rest = Topology::build(
+        &character.mesh.positions,
+        FaceList {
+            sizes: None,
+            indices: &character.mesh.triangles,
+        },
+        1e-6,
+    )
+    .unwrap();
+    let rest_pairs =
+        find_self_intersections(&rest, &welded(&rest, &character.mesh.positions)).len();
+    assert_eq!(
+        report["rest_intersections"].as_u64().unwrap() as usize,
+        rest_pairs
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn without_animation_the_rest_pose_and_pose_times_bake() {
+    let dir = scratch("no_animation");
+    let mut file = synthetic();
+    file.json.as_object_mut().unwrap().remove("animations");
+    let input = dir.join("still.glb");
+    std::fs::write(&input, file.glb()).unwrap();
+    let (report, objs) = bake(&input, &dir, &[]);
+    assert_eq!(objs.len(), 1);
+    assert!(report["animation"].is_null());
+    let character = load(&input);
+    assert!(gltf_support::max_distance(&objs[0], &character.mesh.positions) < 1e-6);
+    let (report, objs) = bake(&input, &dir, &["--pose", "2,1,2"]);
+    assert_eq!(objs.len(), 2, "times are sorted and deduplicated");
+    assert_eq!(report["frames"][1]["time"].as_f64(), Some(2.0));
+    check_glb_plays_back(&dir.join("out.glb"), &character, &report, &objs);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// An edit of the synthetic file's JSON.
+type JsonEdit = fn(&mut Value);
+
+/// Runs a bake that must fail; checks the message and that nothing was written.
+fn assert_refused(input: &Path, extra: &[&str], expected: &str) {
+    let dir = input.parent().unwrap().join("outputs");
+    let out = dir.join("out.glb");
+    let obj = dir.join("obj");
+    let mut args = vec!["bake", s(input), "--out", s(&out), "--obj-dir", s(&obj)];
+    args.extend(extra);
+    let output = deltamush(&args);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success(), "{} was accepted", input.display());
+    assert!(stderr.starts_with("error: "), "{stderr}");
+    assert!(
+        stderr.contains(expected),
+        "expected {expected:?} in {stderr}"
+    );
+    assert!(
+        !dir.exists(),
+        "{} was created for a failed bake",
+        dir.display()
+    );
+}
+
+#[test]
+fn bad_inputs_fail_clearly_and_write_nothing() {
+    let dir = scratch("bad_inputs");
+    assert_refused(&dir.join("missing.glb"), &[], "cannot read");
+    let text = dir.join("text.glb");
+    std::fs::write(&text, "not a glTF file").unwrap();
+    assert_refused(&text, &[], "not a valid glTF");
+    let variants: [(&str, JsonEdit, &str); 3] = [
+        (
+            "unskinned",
+            |j| {
+                j.as_object_mut().unwrap().remove("skins");
+                j["nodes"][1].as_object_mut().unwrap().remove("skin");
+            },
+            "no skin",
+        ),
+        (
+            "no_weights",
+            |j| {
+                j["meshes"][0]["primitives"][0]["attributes"]
+                    .as_object_mut()
+                    .unwrap()
+                    .remove("WEIGHTS_0");
+            },
+            "WEIGHTS_0",
+        ),
+        (
+            "bad_joint",
+            |j| {
+                j["skins"][0]["joints"] = serde_json::json!([2]);
+                j["accessors"][4]["count"] = serde_json::json!(1);
+            },
+            "joint 1",
+        ),
+    ];
+    for (name, edit, expected) in variants {
+        let mut file = synthetic();
+        edit(&mut file.json);
+        let path = dir.join(format!("{name}.glb"));
+        std::fs::write(&path, file.glb()).unwrap();
+        assert_refused(&path, &[], expected);
+    }
+    let good = dir.join("good.glb");
+    std::fs::write(&good, synthetic().glb()).unwrap();
+    assert_refused(&good, &["--animation", "dance"], "no animation \"dance\"");
+    assert_refused(&good, &["--fps", "0"], "--fps must be a positive number");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn demo_runs_on_the_bundled_character() {
+    let dir = scratch("demo");
+    let out = dir.join("out");
+    let output = deltamush(&["demo", "--out-dir", s(&out), "--max-frames", "2"]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("stress_poses"), "{stdout}");
+    for file in [
+        "MakeHuman_deltamush.glb",
+        "report.json",
+        "obj/frame_0001.obj",
+    ] {
+        assert!(out.join(file).exists(), "demo did not write {file}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn info_describes_topology_and_rest_intersections() {
+    let path = data_dir().join("assets/BCN_Epileptic.glb");
+    let output = deltamush(&["info", s(&path)]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    // The data set's README: 3 primitives, 54 joints, 3014 vertices, 2632 unique positions,
+    // 244 intersecting pairs in the bind pose.
+    for expected in [
+        "54 joints",
+        "3 primitives",
+        "3014 vertices",
+        "2632 vertices",
+        "Epileptisch",
+    ] {
+        assert!(
+            stdout.contains(expected),
+            "{expected:?} missing from:\n{stdout}"
+        );
+    }
+    assert!(
+        stdout.contains("rest pose: 244 intersecting face pairs"),
+        "{stdout}"
+    );
+}
