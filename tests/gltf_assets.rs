@@ -6,6 +6,7 @@
 mod gltf_support;
 
 use deltamush::gltf_import::{Character, GltfSource};
+use deltamush::topology::{FaceList, Topology};
 use glam::Vec3;
 use gltf_support::{assets, max_distance, reference_skinning};
 
@@ -22,6 +23,12 @@ fn counts_match_the_manifest() {
         let count = |key: &str| entry[key].as_u64().unwrap() as usize;
         assert_eq!(c.mesh.positions.len(), count("vertices"), "{name}");
         assert_eq!(c.mesh.triangle_count(), count("triangles"), "{name}");
+        let faces = FaceList {
+            sizes: None,
+            indices: &c.mesh.triangles,
+        };
+        let welded = Topology::build(&c.mesh.positions, faces, 1e-6).unwrap();
+        assert_eq!(welded.vertex_count(), count("unique_positions"), "{name}");
         assert_eq!(c.mesh.primitives.len(), count("primitives"), "{name}");
         assert_eq!(
             c.joints.len(),

@@ -41,9 +41,9 @@ pub struct Frame {
     pub milliseconds: f64,
 }
 
-/// The deformers of a bake: one per stage that needs its own evaluation.
+/// The deformers of a bake: the output one (which also gives plain skinning) and, when
+/// collisions are resolved, one for Delta Mush alone.
 pub struct Stages {
-    skinning: Deformer,
     mush: Option<Deformer>,
     result: Deformer,
     rest_pairs: Vec<[u32; 2]>,
@@ -95,10 +95,6 @@ impl Stages {
     /// Binds the deformers for `character` with `args`.
     pub fn new(character: &Character, args: &DeformArgs) -> Result<Self> {
         let output = output_settings(args);
-        let mut plain = Settings::default();
-        plain.smoothing.iterations = 0;
-        plain.collisions.enabled = false;
-        let skinning = bound_deformer(character, args.weld, &plain)?;
         let mush = (!args.no_mush && !args.no_collisions)
             .then(|| {
                 let mut settings = output.clone();
@@ -109,7 +105,6 @@ impl Stages {
         let result = bound_deformer(character, args.weld, &output)?;
         let rest_pairs = intersecting_pairs(result.topology(), &character.mesh.positions);
         Ok(Self {
-            skinning,
             mush,
             result,
             rest_pairs,
@@ -130,7 +125,11 @@ impl Stages {
     pub fn evaluate(&mut self, time: f64, bones: &[glam::Mat4]) -> Result<Frame> {
         let n = self.result.input_vertex_count();
         let mut skinned = vec![Vec3::ZERO; n];
-        self.skinning.evaluate(bones, &mut skinned)?;
+        let method = self
+            .result
+            .settings()
+            .map_or(Default::default(), |s| s.skinning);
+        self.result.skin_only(method, bones, &mut skinned)?;
         let mut positions = vec![Vec3::ZERO; n];
         let start = Instant::now();
         self.result.evaluate(bones, &mut positions)?;
