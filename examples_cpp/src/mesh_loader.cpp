@@ -1,0 +1,138 @@
+#include "mesh_loader.hpp"
+
+#include <OpenMesh/Core/IO/importer/ImporterT.hh>
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace dmom {
+namespace {
+
+/// OpenMesh's own importer, plus a record of every face and of the vertex copies it makes.
+class RecordingImporter : public OpenMesh::IO::ImporterT<Mesh> {
+public:
+    RecordingImporter(Mesh& mesh, std::vector<FileFace>& faces,
+                      std::vector<std::uint32_t>& copy_of)
+        : OpenMesh::IO::ImporterT<Mesh>(mesh), faces_(faces), copy_of_(copy_of) {}
+
+    using OpenMesh::IO::ImporterT<Mesh>::add_face;
+
+    /// Records the face, lets OpenMesh add it, and notes which vertices it copied.
+    OpenMesh::FaceHandle add_face(const VHandles& corners) override {
+        FileFace face;
+        for (auto vh : corners) face.corners.push_back(static_cast<std::uint32_t>(vh.idx()));
+        const std::size_t before = n_vertices();
+        const OpenMesh::FaceHandle fh = OpenMesh::IO::ImporterT<Mesh>::add_face(corners);
+        const std::size_t after = n_vertices();
+        copy_of_.resize(std::max(copy_of_.size(), after), kNotACopy);
+        for (std::size_t v = before; v < after; ++v) copy_of_[v] = face.corners[v - before];
+        face.fate = !fh.is_valid() ? FaceFate::dropped
+                    : after > before ? FaceFate::split_off
+                                     : FaceFate::kept;
+        faces_.push_back(std::move(face));
+        return fh;
+    }
+
+    static constexpr std::uint32_t kNotACopy = UINT32_MAX;
+
+private:
+    std::vector<FileFace>& faces_;
+    std::vector<std::uint32_t>& copy_of_;
+};
+
+/// Lower-case file extension with its dot (".obj"), or "".
+std::string extension_of(const std::string& path) {
+    const auto dot = path.find_last_of('.');
+    if (dot == std::string::npos) return "";
+    std::string ext = path.substr(dot);
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return ext;
+}
+
+/// The text of an OFF file without '#' comment lines (OpenMesh 9's OFF reader returns an
+/// empty mesh, and reports success, when a comment line follows the header).
+std::string off_without_comments(const std::string& path) {
+    std::ifstream in(path);
+    std::ostringstream out;
+    std::string line;
+    while (std::getline(in, line)) {
+        const auto first = line.find_first_not_of(" \t\r");
+        if (first != std::string::npos && line[first] == '#') continue;
+        out << line << '\n';
+    }
+    return out.str();
+}
+
+/// Fills `loaded` from `path`; `from_text` (if non-empty) replaces the file's content.
+bool read_into(LoadedMesh& loaded, const std::string& path, const std::string& from_text) {
+    loaded.mesh.clear();
+    loaded.faces.clear();
+    loaded.mesh.request_vertex_status();
+    loaded.mesh.request_edge_status();
+    loaded.mesh.request_face_status();
+    std::vector<std::uint32_t> copy_of;
+    RecordingImporter importer(loaded.mesh, loaded.faces, copy_of);
+    OpenMesh::IO::Options options;
+    bool ok;
+    if (from_text.empty()) {
+        ok = OpenMesh::IO::IOManager().read(path, importer, options);
+    } else {
+        std::istringstream text(from_text);
+        ok = OpenMesh::IO::IOManager().read(text, extension_of(path), importer, options);
+    }
+    copy_of.resize(loaded.mesh.n_vertices(), RecordingImporter::kNotACopy);
+    loaded.file_vertex.assign(copy_of.size(), 0);
+    loaded.om_vertex.clear();
+    for (std::size_t v = 0; v < copy_of.size(); ++v) {
+        if (copy_of[v] != RecordingImporter::kNotACopy) continue;
+        loaded.file_vertex[v] = static_cast<std::uint32_t>(loaded.om_vertex.size());
+        loaded.om_vertex.push_back(static_cast<std::uint32_t>(v));
+    }
+    // Face corners and copies name OpenMesh handles; in the file's numbering the originals
+    // are counted without the copies OpenMesh interleaved.
+    for (std::size_t v = 0; v < copy_of.size(); ++v)
+        if (copy_of[v] != RecordingImporter::kNotACopy)
+            loaded.file_vertex[v] = loaded.file_vertex[copy_of[v]];
+    for (auto& face : loaded.faces) {
+        const bool valid = std::all_of(face.corners.begin(), face.corners.end(), [&](auto c) {
+            return c < loaded.file_vertex.size();
+        });
+        if (!valid) face.corners.clear();  // an index outside the file: nothing to compare
+        for (auto& c : face.corners) c = loaded.file_vertex[c];
+    }
+    return ok;
+}
+
+}  // namespace
+
+std::size_t LoadedMesh::face_count(FaceFate fate) const {
+    return static_cast<std::size_t>(std::count_if(
+        faces.begin(), faces.end(), [fate](const FileFace& f) { return f.fate == fate; }));
+}
+
+LoadedMesh load_mesh(const std::string& path) {
+    if (!std::ifstream(path)) throw std::runtime_error(path + ": cannot open file");
+    LoadedMesh loaded;
+    if (!read_into(loaded, path, ""))
+        throw std::runtime_error(path + ": OpenMesh cannot read this file");
+    if (loaded.mesh.n_vertices() == 0 && extension_of(path) == ".off") {
+        read_into(loaded, path, off_without_comments(path));
+        loaded.off_comments_stripped = true;
+    }
+    if (loaded.mesh.n_vertices() == 0)
+        throw std::runtime_error(path + ": empty mesh (OpenMesh read no vertices)");
+    if (loaded.faces.empty())
+        throw std::runtime_error(path + ": empty mesh (no faces; point clouds are not meshes)");
+    return loaded;
+}
+
+void write_mesh(const Mesh& mesh, const std::string& path) {
+    if (!OpenMesh::IO::write_mesh(mesh, path))
+        throw std::runtime_error(path + ": OpenMesh cannot write this file");
+}
+
+}  // namespace dmom

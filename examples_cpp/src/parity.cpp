@@ -1,0 +1,196 @@
+#include "parity.hpp"
+
+#include "deltamush.hpp"
+#include "expected_topology.hpp"
+#include "mesh_arrays.hpp"
+#include "mesh_loader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <numeric>
+#include <ostream>
+#include <sstream>
+#include <vector>
+
+namespace dmom {
+namespace {
+
+/// Counts the comparisons of one pass.
+struct Tally {
+    std::size_t mismatches = 0;
+};
+
+/// Prints one compared quantity; `how` says how the expected value follows from OpenMesh.
+void compare(std::ostream& out, Tally& tally, const char* what, std::size_t expected,
+             std::size_t library, const std::string& how = "") {
+    const bool ok = expected == library;
+    if (!ok) ++tally.mismatches;
+    std::ostringstream left;
+    left << expected;
+    if (!how.empty()) left << " (" << how << ")";
+    out << "  " << std::left << std::setw(24) << what << "openmesh " << std::setw(30)
+        << left.str() << "library " << std::setw(8) << library << (ok ? "ok" : "MISMATCH")
+        << '\n';
+}
+
+/// Compares every library vertex's neighbour set; prints the first few differences.
+void compare_neighbors(std::ostream& out, Tally& tally, const dm_deformer* d,
+                       const ExpectedTopology& expected) {
+    std::vector<std::uint32_t> got;
+    std::size_t differ = 0;
+    for (std::uint32_t v = 0; v < expected.neighbors.size(); ++v) {
+        vertex_neighbors(d, v, got);
+        if (got == expected.neighbors[v]) continue;
+        if (++differ <= 5) {
+            out << "    vertex " << v << ": openmesh {";
+            for (auto n : expected.neighbors[v]) out << ' ' << n;
+            out << " } library {";
+            for (auto n : got) out << ' ' << n;
+            out << " }\n";
+        }
+    }
+    if (differ) ++tally.mismatches;
+    const std::size_t n = expected.neighbors.size();
+    out << "  " << std::left << std::setw(24) << "neighbour sets" << (n - differ) << " of " << n
+        << " vertices equal" << std::string(differ ? 0 : 1, ' ') << (differ ? "  MISMATCH" : " ok")
+        << '\n';
+}
+
+/// Number of distinct values in a weld map.
+std::size_t distinct_ids(std::vector<std::uint32_t> map) {
+    std::sort(map.begin(), map.end());
+    return static_cast<std::size_t>(std::unique(map.begin(), map.end()) - map.begin());
+}
+
+/// Input vertices farther than the tolerance from the first input vertex of their welded
+/// vertex (a weld the library should not have made). Zero tolerance welds exact copies only.
+std::size_t welds_beyond_tolerance(const MeshArrays& arrays, const std::vector<std::uint32_t>& map,
+                                   float tolerance) {
+    const double radius = double(tolerance) * bbox_diagonal(arrays);
+    std::vector<std::uint32_t> first(map.size(), UINT32_MAX);
+    std::size_t bad = 0;
+    for (std::uint32_t i = 0; i < map.size(); ++i) {
+        if (map[i] >= map.size()) return map.size();
+        if (first[map[i]] == UINT32_MAX) first[map[i]] = i;
+        double d2 = 0;
+        for (int k = 0; k < 3; ++k) {
+            const double diff = double(arrays.positions[3 * i + k]) -
+                                double(arrays.positions[3 * first[map[i]] + k]);
+            d2 += diff * diff;
+        }
+        if (std::sqrt(d2) > radius * (1 + 1e-5)) ++bad;
+    }
+    return bad;
+}
+
+/// One comparison pass for a deformer built with `tolerance` (< 0: welding off).
+std::size_t compare_pass(std::ostream& out, const LoadedMesh& loaded, const MeshArrays& arrays,
+                         float tolerance) {
+    Tally tally;
+    const Deformer d = create_deformer(arrays, &tolerance);
+    const dm_topology_info info = topology(d.get());
+    const auto map = weld_map(d.get(), arrays.vertex_count());
+    const std::size_t file_n = loaded.file_vertex_count();
+    const std::size_t merged = file_n - distinct_ids(map);
+    if (tolerance < 0) {
+        out << "[welding off]\n";
+        std::size_t renumbered = 0;
+        for (std::uint32_t i = 0; i < map.size(); ++i) renumbered += map[i] != i;
+        compare(out, tally, "weld map = identity", 0, renumbered, "entries with map[i] != i");
+    } else {
+        out << "[welding " << tolerance << " of the bounding-box diagonal]\n";
+        if (merged)
+            out << "  note: the library welded " << merged << " file vertices into coincident"
+                << " ones that OpenMesh keeps apart; OpenMesh's elements are compared through"
+                << " dm_deformer_weld_map\n";
+        compare(out, tally, "welds within tolerance", 0,
+                welds_beyond_tolerance(arrays, map, tolerance), "vertices welded too far");
+    }
+    const ExpectedTopology e = expected_topology(loaded, map, info.vertex_count);
+    std::ostringstream how_v;
+    how_v << loaded.mesh.n_vertices();
+    if (loaded.duplicated_vertex_count()) how_v << " - " << loaded.duplicated_vertex_count() << " copies";
+    if (merged) how_v << " - " << merged << " welded";
+    compare(out, tally, "vertices", loaded.mesh.n_vertices() - loaded.duplicated_vertex_count() - merged,
+            info.vertex_count, how_v.str());
+    compare(out, tally, "input vertices", file_n, info.input_vertex_count);
+    const std::size_t dropped = e.face_count - loaded.mesh.n_faces();
+    std::ostringstream how_f;
+    how_f << loaded.mesh.n_faces();
+    if (dropped) how_f << " + " << dropped << " dropped";
+    compare(out, tally, "faces", e.face_count, info.face_count, how_f.str());
+    std::ostringstream how_e;
+    how_e << "openmesh has " << loaded.mesh.n_edges();
+    compare(out, tally, "edges", e.edge_count, info.edge_count,
+            e.edge_count == loaded.mesh.n_edges() ? "" : how_e.str());
+    compare(out, tally, "boundary edges", e.boundary_edge_count, info.boundary_edge_count);
+    compare(out, tally, "non-manifold edges", e.nonmanifold_edge_count, info.nonmanifold_edge_count);
+    compare(out, tally, "non-manifold vertices", e.nonmanifold_vertex_count,
+            info.nonmanifold_vertex_count);
+    compare(out, tally, "isolated vertices", e.isolated_vertex_count, info.isolated_vertex_count);
+    compare(out, tally, "degenerate faces", e.degenerate_face_count, info.degenerate_face_count,
+            e.collapsed_face_count ? std::to_string(e.collapsed_face_count) + " collapsed by welding"
+                                   : "");
+    compare_neighbors(out, tally, d.get(), e);
+    out << "  (library also reports " << info.triangle_count << " triangles, "
+        << info.boundary_loop_count << " boundary loops)\n";
+    return tally.mismatches;
+}
+
+/// OpenMesh's own figures for the mesh as loaded.
+void print_openmesh_summary(std::ostream& out, const LoadedMesh& loaded) {
+    const Mesh& m = loaded.mesh;
+    std::size_t boundary = 0, nonmanifold = 0, flagged_v = 0, flagged_e = 0, flagged_f = 0;
+    for (auto eh : m.edges()) {
+        boundary += m.is_boundary(eh);
+        flagged_e += m.status(eh).fixed_nonmanifold();
+    }
+    for (auto vh : m.vertices()) {
+        nonmanifold += !m.is_manifold(vh);
+        flagged_v += m.status(vh).fixed_nonmanifold();
+    }
+    for (auto fh : m.faces()) flagged_f += m.status(fh).fixed_nonmanifold();
+    out << "openmesh: " << m.n_vertices() << " vertices, " << m.n_edges() << " edges, "
+        << m.n_faces() << " faces, " << boundary << " boundary edges, " << nonmanifold
+        << " non-manifold vertices (is_manifold); fixed_nonmanifold: " << flagged_v
+        << " vertices, " << flagged_e << " edges, " << flagged_f << " faces\n";
+    out << "file:     " << loaded.file_vertex_count() << " vertices, " << loaded.faces.size()
+        << " faces\n";
+}
+
+/// Explains what OpenMesh's importer changed (each is accounted for in the comparison).
+void print_import_notes(std::ostream& out, const LoadedMesh& loaded) {
+    if (const auto split = loaded.face_count(FaceFate::split_off))
+        out << "note: OpenMesh could not add " << split << " face(s) at complex (non-manifold or"
+            << " inconsistently oriented) edges or vertices and added them on "
+            << loaded.duplicated_vertex_count() << " fresh vertex copies; the copies are mapped"
+            << " back to the file vertices they copy\n";
+    if (const auto dropped = loaded.face_count(FaceFate::dropped))
+        out << "note: OpenMesh dropped " << dropped << " face(s) with repeated or invalid indices;"
+            << " the library receives them and keeps them as faces (degenerate when they have"
+            << " fewer than 3 distinct vertices)\n";
+    if (loaded.off_comments_stripped)
+        out << "note: OpenMesh's OFF reader returned an empty mesh (a '#' comment after the"
+            << " header); read again with the comment lines removed\n";
+}
+
+}  // namespace
+
+int run_parity(const std::string& path, std::ostream& out) {
+    const LoadedMesh loaded = load_mesh(path);
+    const MeshArrays arrays = mesh_arrays(loaded);
+    out << "parity: " << path << '\n';
+    print_openmesh_summary(out, loaded);
+    print_import_notes(out, loaded);
+    std::size_t mismatches = compare_pass(out, loaded, arrays, -1.0f);
+    mismatches += compare_pass(out, loaded, arrays, default_weld_tolerance());
+    if (mismatches) {
+        out << "parity: FAILED (" << mismatches << " unexplained difference(s))\n";
+        return kExitMismatch;
+    }
+    out << "parity: OK\n";
+    return kExitOk;
+}
+
+}  // namespace dmom
