@@ -7,8 +7,7 @@
 namespace dmom {
 
 /// Positions of the file's vertices (OpenMesh's copies left out) and every face the file's
-/// reader produced, including those OpenMesh dropped (faces with an index outside the file
-/// are left out: there is nothing to give the library).
+/// reader produced, including those OpenMesh dropped.
 MeshArrays mesh_arrays(const LoadedMesh& loaded);
 
 /// Length of the diagonal of the positions' bounding box.

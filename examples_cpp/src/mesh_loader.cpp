@@ -67,7 +67,21 @@ std::string off_without_comments(const std::string& path) {
     return out.str();
 }
 
-/// Fills `loaded` from `path`; `from_text` (if non-empty) replaces the file's content.
+/// Number of face ("f") statements in an OBJ file.
+std::size_t count_obj_face_lines(const std::string& path) {
+    std::ifstream in(path);
+    std::size_t count = 0;
+    std::string line;
+    while (std::getline(in, line)) {
+        std::istringstream words(line);
+        std::string keyword;
+        count += (words >> keyword) && keyword == "f";
+    }
+    return count;
+}
+
+/// Fills `loaded` from `path`; `from_text` (if non-empty) replaces the file's content. False
+/// when OpenMesh fails or a face names a vertex that does not exist.
 bool read_into(LoadedMesh& loaded, const std::string& path, const std::string& from_text) {
     loaded.mesh.clear();
     loaded.faces.clear();
@@ -101,7 +115,7 @@ bool read_into(LoadedMesh& loaded, const std::string& path, const std::string& f
         const bool valid = std::all_of(face.corners.begin(), face.corners.end(), [&](auto c) {
             return c < loaded.file_vertex.size();
         });
-        if (!valid) face.corners.clear();  // an index outside the file: nothing to compare
+        if (!valid) return false;  // an index outside the file: truncated or malformed
         for (auto& c : face.corners) c = loaded.file_vertex[c];
     }
     return ok;
@@ -118,7 +132,8 @@ LoadedMesh load_mesh(const std::string& path) {
     if (!std::ifstream(path)) throw std::runtime_error(path + ": cannot open file");
     LoadedMesh loaded;
     if (!read_into(loaded, path, ""))
-        throw std::runtime_error(path + ": OpenMesh cannot read this file");
+        throw std::runtime_error(path + ": OpenMesh cannot read this file (or a face refers to"
+                                        " a vertex the file does not have)");
     if (loaded.mesh.n_vertices() == 0 && extension_of(path) == ".off") {
         read_into(loaded, path, off_without_comments(path));
         loaded.off_comments_stripped = true;
@@ -127,6 +142,10 @@ LoadedMesh load_mesh(const std::string& path) {
         throw std::runtime_error(path + ": empty mesh (OpenMesh read no vertices)");
     if (loaded.faces.empty())
         throw std::runtime_error(path + ": empty mesh (no faces; point clouds are not meshes)");
+    if (extension_of(path) == ".obj") {
+        const std::size_t lines = count_obj_face_lines(path);
+        loaded.skipped_face_count = lines > loaded.faces.size() ? lines - loaded.faces.size() : 0;
+    }
     return loaded;
 }
 

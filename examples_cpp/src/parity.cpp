@@ -170,6 +170,10 @@ void print_import_notes(std::ostream& out, const LoadedMesh& loaded) {
         out << "note: OpenMesh dropped " << dropped << " face(s) with repeated or invalid indices;"
             << " the library receives them and keeps them as faces (degenerate when they have"
             << " fewer than 3 distinct vertices)\n";
+    if (loaded.skipped_face_count)
+        out << "note: OpenMesh's OBJ reader removes repeated corners from a face and skipped "
+            << loaded.skipped_face_count << " face line(s) left with fewer than 3; neither"
+            << " OpenMesh nor the library receives them\n";
     if (loaded.off_comments_stripped)
         out << "note: OpenMesh's OFF reader returned an empty mesh (a '#' comment after the"
             << " header); read again with the comment lines removed\n";

@@ -137,12 +137,17 @@ MESHES = {
         (tetra()[0] + [(5, 5, 5), (6, 6, 6)], tetra()[1]),
         "closed tetrahedron plus 2 vertices no face uses",
     ),
-    "degenerate_faces.obj": (
-        obj,
+    "degenerate_faces.off": (
+        off,
         (grid(2)[0] + [(3, 0, 0), (4, 0, 0), (5, 0, 0)],
          grid(2)[1] + [(0, 1, 1), (9, 10, 11), (2, 9, 5, 9)]),
         "sheet plus a face with a repeated index, a zero-area triangle, and a quad"
         " with 3 distinct corners",
+    ),
+    "obj_repeated_corners.obj": (
+        obj,
+        (grid(2)[0], grid(2)[1] + [(0, 1, 1), (2, 5, 5, 2)]),
+        "OpenMesh's OBJ reader removes repeated corners and skips what is left with < 3",
     ),
     "nonmanifold_fin.obj": (
         obj,
@@ -168,7 +173,10 @@ MESHES = {
 }
 
 BAD = {
-    "bad/garbage.ply": b"ply\nformat ascii 1.0\nthis is not a header\n\x00\x01\x02",
+    # (A PLY whose header has an unknown line after "format" makes OpenMesh 9's reader loop
+    # forever, so the garbage file has no PLY magic at all.)
+    "bad/garbage.ply": b"this is not a mesh\n\x00\x01\x02",
+    "bad/truncated.off": b"OFF\n3 1 0\n0 0 0\n1 0 0\n",
     "bad/empty.off": b"OFF\n0 0 0\n",
     "bad/points_only.obj": b"# vertices but no faces\nv 0 0 0\nv 1 0 0\nv 0 1 0\n",
     "bad/mesh.xyz": b"0 0 0\n1 0 0\n0 1 0\n",
