@@ -16,18 +16,24 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
-add_executable(deltamush_openmesh
-  src/main.cpp
-  src/mesh_loader.cpp
-  src/mesh_arrays.cpp
-  src/deltamush.cpp
-  src/expected_topology.cpp
-  src/parity.cpp
-  src/deform.cpp)
 # GCC 12 reports a -Wmaybe-uninitialized false positive inside OpenMesh's property vectors.
-target_compile_options(deltamush_openmesh PRIVATE
-  -Wall -Wextra -Wpedantic -Werror -Wno-maybe-uninitialized)
-target_link_libraries(deltamush_openmesh PRIVATE dm_static OpenMeshCore)
+set(DM_CXX_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wno-maybe-uninitialized)
+
+# The OpenMesh side (loading, the expected topology), testable without the library.
+add_library(dm_openmesh_reference STATIC src/mesh_loader.cpp src/expected_topology.cpp)
+target_include_directories(dm_openmesh_reference PUBLIC src)
+target_compile_options(dm_openmesh_reference PRIVATE ${DM_CXX_WARNINGS})
+target_link_libraries(dm_openmesh_reference PUBLIC OpenMeshCore)
+
+add_executable(deltamush_openmesh
+  src/main.cpp src/mesh_arrays.cpp src/deltamush.cpp src/parity.cpp src/deform.cpp)
+target_compile_options(deltamush_openmesh PRIVATE ${DM_CXX_WARNINGS})
+target_link_libraries(deltamush_openmesh PRIVATE dm_openmesh_reference dm_static)
+
+add_executable(test_expected_topology tests/test_expected_topology.cpp)
+target_compile_options(test_expected_topology PRIVATE ${DM_CXX_WARNINGS})
+target_link_libraries(test_expected_topology PRIVATE dm_openmesh_reference)
+add_test(NAME expected_topology COMMAND test_expected_topology)
 
 # --- parity over the hand-written corpus ------------------------------------------------------
 file(GLOB DM_CORPUS CONFIGURE_DEPENDS

@@ -164,7 +164,7 @@ int run_deform(const std::string& mesh_path, const std::string& out_path, std::o
     write_result(loaded, result, out_path);
 
     const char* axis_names = "xyz";
-    const auto moved = std::count(bone_of.begin(), bone_of.end(), 1u);
+    const auto moved = std::count_if(bone_of.begin(), bone_of.end(), [](auto b) { return b != 0; });
     out << "deform: " << mesh_path << " -> " << out_path << '\n'
         << "rig: 2 bones along " << axis_names[bounds.axes_by_extent[0]] << ", " << moved << " of "
         << bone_of.size() << " vertices on the bent bone, 90 degrees about "

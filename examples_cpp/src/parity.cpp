@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
-#include <numeric>
 #include <ostream>
 #include <sstream>
 #include <vector>
@@ -29,7 +28,7 @@ void compare(std::ostream& out, Tally& tally, const char* what, std::size_t expe
     std::ostringstream left;
     left << expected;
     if (!how.empty()) left << " (" << how << ")";
-    out << "  " << std::left << std::setw(24) << what << "openmesh " << std::setw(30)
+    out << "  " << std::left << std::setw(24) << what << "openmesh " << std::setw(34)
         << left.str() << "library " << std::setw(8) << library << (ok ? "ok" : "MISMATCH")
         << '\n';
 }
@@ -84,6 +83,91 @@ std::size_t welds_beyond_tolerance(const MeshArrays& arrays, const std::vector<s
     return bad;
 }
 
+/// OpenMesh's own counts of the mesh as loaded (no mapping).
+struct NativeCounts {
+    std::size_t edges = 0, boundary_edges = 0, nonmanifold_vertices = 0, isolated_vertices = 0;
+    std::size_t flagged_vertices = 0, flagged_edges = 0, flagged_faces = 0;  // fixed_nonmanifold
+};
+
+NativeCounts native_counts(const Mesh& m) {
+    NativeCounts n;
+    n.edges = m.n_edges();
+    for (auto eh : m.edges()) {
+        n.boundary_edges += m.is_boundary(eh);
+        n.flagged_edges += m.status(eh).fixed_nonmanifold();
+    }
+    for (auto vh : m.vertices()) {
+        n.nonmanifold_vertices += !m.is_manifold(vh);
+        n.isolated_vertices += m.is_isolated(vh);
+        n.flagged_vertices += m.status(vh).fixed_nonmanifold();
+    }
+    for (auto fh : m.faces()) n.flagged_faces += m.status(fh).fixed_nonmanifold();
+    return n;
+}
+
+/// Checks the weld map: the identity with welding off; otherwise every weld within tolerance.
+/// Returns the number of file vertices welded into others.
+std::size_t check_weld_map(std::ostream& out, Tally& tally, const MeshArrays& arrays,
+                           const std::vector<std::uint32_t>& map, float tolerance) {
+    const std::size_t merged = map.size() - distinct_ids(map);
+    if (tolerance < 0) {
+        out << "[welding off]\n";
+        std::size_t renumbered = 0;
+        for (std::uint32_t i = 0; i < map.size(); ++i) renumbered += map[i] != i;
+        compare(out, tally, "weld map = identity", 0, renumbered, "entries with map[i] != i");
+        return merged;
+    }
+    out << "[welding " << tolerance << " of the bounding-box diagonal]\n";
+    if (merged)
+        out << "  note: the library welded " << merged << " file vertices into coincident"
+            << " ones that OpenMesh keeps apart; OpenMesh's elements are compared through"
+            << " dm_deformer_weld_map\n";
+    compare(out, tally, "welds within tolerance", 0, welds_beyond_tolerance(arrays, map, tolerance),
+            "vertices welded too far");
+    return merged;
+}
+
+/// "N - k copies - m welded": how the expected vertex count follows from OpenMesh's.
+std::string vertex_count_how(const LoadedMesh& loaded, std::size_t merged) {
+    if (loaded.duplicated_vertex_count() == 0 && merged == 0) return "";
+    std::ostringstream how;
+    how << loaded.mesh.n_vertices();
+    if (loaded.duplicated_vertex_count()) how << " - " << loaded.duplicated_vertex_count() << " copies";
+    if (merged) how << " - " << merged << " welded";
+    return how.str();
+}
+
+/// The expected counts: OpenMesh's own when the library sees exactly OpenMesh's mesh (no
+/// copies, no dropped faces, no welds), else OpenMesh's elements mapped to library ids.
+void compare_counts(std::ostream& out, Tally& tally, const LoadedMesh& loaded,
+                    const ExpectedTopology& e, const dm_topology_info& info, std::size_t merged) {
+    const std::size_t dropped = e.face_count - loaded.mesh.n_faces();
+    const bool same_mesh = loaded.duplicated_vertex_count() == 0 && dropped == 0 && merged == 0;
+    const NativeCounts n = native_counts(loaded.mesh);
+    const std::string src = same_mesh ? "openmesh's own" : "mapped";
+    compare(out, tally, "vertices", loaded.mesh.n_vertices() - loaded.duplicated_vertex_count() - merged,
+            info.vertex_count, vertex_count_how(loaded, merged));
+    compare(out, tally, "input vertices", loaded.file_vertex_count(), info.input_vertex_count);
+    compare(out, tally, "faces", e.face_count, info.face_count,
+            dropped ? std::to_string(loaded.mesh.n_faces()) + " + " + std::to_string(dropped) +
+                          " dropped"
+                    : "");
+    compare(out, tally, "edges", same_mesh ? n.edges : e.edge_count, info.edge_count,
+            same_mesh ? src : src + "; openmesh has " + std::to_string(n.edges));
+    compare(out, tally, "boundary edges", same_mesh ? n.boundary_edges : e.boundary_edge_count,
+            info.boundary_edge_count, src);
+    compare(out, tally, "non-manifold edges", same_mesh ? 0 : e.nonmanifold_edge_count,
+            info.nonmanifold_edge_count, src);
+    compare(out, tally, "non-manifold vertices",
+            same_mesh ? n.nonmanifold_vertices : e.nonmanifold_vertex_count,
+            info.nonmanifold_vertex_count, same_mesh ? "!is_manifold" : "mapped fans");
+    compare(out, tally, "isolated vertices", same_mesh ? n.isolated_vertices : e.isolated_vertex_count,
+            info.isolated_vertex_count, src);
+    compare(out, tally, "degenerate faces", e.degenerate_face_count, info.degenerate_face_count,
+            e.collapsed_face_count ? std::to_string(e.collapsed_face_count) + " collapsed by welding"
+                                   : "zero area or < 3 distinct");
+}
+
 /// One comparison pass for a deformer built with `tolerance` (< 0: welding off).
 std::size_t compare_pass(std::ostream& out, const LoadedMesh& loaded, const MeshArrays& arrays,
                          float tolerance) {
@@ -91,47 +175,9 @@ std::size_t compare_pass(std::ostream& out, const LoadedMesh& loaded, const Mesh
     const Deformer d = create_deformer(arrays, &tolerance);
     const dm_topology_info info = topology(d.get());
     const auto map = weld_map(d.get(), arrays.vertex_count());
-    const std::size_t file_n = loaded.file_vertex_count();
-    const std::size_t merged = file_n - distinct_ids(map);
-    if (tolerance < 0) {
-        out << "[welding off]\n";
-        std::size_t renumbered = 0;
-        for (std::uint32_t i = 0; i < map.size(); ++i) renumbered += map[i] != i;
-        compare(out, tally, "weld map = identity", 0, renumbered, "entries with map[i] != i");
-    } else {
-        out << "[welding " << tolerance << " of the bounding-box diagonal]\n";
-        if (merged)
-            out << "  note: the library welded " << merged << " file vertices into coincident"
-                << " ones that OpenMesh keeps apart; OpenMesh's elements are compared through"
-                << " dm_deformer_weld_map\n";
-        compare(out, tally, "welds within tolerance", 0,
-                welds_beyond_tolerance(arrays, map, tolerance), "vertices welded too far");
-    }
+    const std::size_t merged = check_weld_map(out, tally, arrays, map, tolerance);
     const ExpectedTopology e = expected_topology(loaded, map, info.vertex_count);
-    std::ostringstream how_v;
-    how_v << loaded.mesh.n_vertices();
-    if (loaded.duplicated_vertex_count()) how_v << " - " << loaded.duplicated_vertex_count() << " copies";
-    if (merged) how_v << " - " << merged << " welded";
-    compare(out, tally, "vertices", loaded.mesh.n_vertices() - loaded.duplicated_vertex_count() - merged,
-            info.vertex_count, how_v.str());
-    compare(out, tally, "input vertices", file_n, info.input_vertex_count);
-    const std::size_t dropped = e.face_count - loaded.mesh.n_faces();
-    std::ostringstream how_f;
-    how_f << loaded.mesh.n_faces();
-    if (dropped) how_f << " + " << dropped << " dropped";
-    compare(out, tally, "faces", e.face_count, info.face_count, how_f.str());
-    std::ostringstream how_e;
-    how_e << "openmesh has " << loaded.mesh.n_edges();
-    compare(out, tally, "edges", e.edge_count, info.edge_count,
-            e.edge_count == loaded.mesh.n_edges() ? "" : how_e.str());
-    compare(out, tally, "boundary edges", e.boundary_edge_count, info.boundary_edge_count);
-    compare(out, tally, "non-manifold edges", e.nonmanifold_edge_count, info.nonmanifold_edge_count);
-    compare(out, tally, "non-manifold vertices", e.nonmanifold_vertex_count,
-            info.nonmanifold_vertex_count);
-    compare(out, tally, "isolated vertices", e.isolated_vertex_count, info.isolated_vertex_count);
-    compare(out, tally, "degenerate faces", e.degenerate_face_count, info.degenerate_face_count,
-            e.collapsed_face_count ? std::to_string(e.collapsed_face_count) + " collapsed by welding"
-                                   : "");
+    compare_counts(out, tally, loaded, e, info, merged);
     compare_neighbors(out, tally, d.get(), e);
     out << "  (library also reports " << info.triangle_count << " triangles, "
         << info.boundary_loop_count << " boundary loops)\n";
@@ -141,20 +187,12 @@ std::size_t compare_pass(std::ostream& out, const LoadedMesh& loaded, const Mesh
 /// OpenMesh's own figures for the mesh as loaded.
 void print_openmesh_summary(std::ostream& out, const LoadedMesh& loaded) {
     const Mesh& m = loaded.mesh;
-    std::size_t boundary = 0, nonmanifold = 0, flagged_v = 0, flagged_e = 0, flagged_f = 0;
-    for (auto eh : m.edges()) {
-        boundary += m.is_boundary(eh);
-        flagged_e += m.status(eh).fixed_nonmanifold();
-    }
-    for (auto vh : m.vertices()) {
-        nonmanifold += !m.is_manifold(vh);
-        flagged_v += m.status(vh).fixed_nonmanifold();
-    }
-    for (auto fh : m.faces()) flagged_f += m.status(fh).fixed_nonmanifold();
+    const NativeCounts n = native_counts(m);
     out << "openmesh: " << m.n_vertices() << " vertices, " << m.n_edges() << " edges, "
-        << m.n_faces() << " faces, " << boundary << " boundary edges, " << nonmanifold
-        << " non-manifold vertices (is_manifold); fixed_nonmanifold: " << flagged_v
-        << " vertices, " << flagged_e << " edges, " << flagged_f << " faces\n";
+        << m.n_faces() << " faces, " << n.boundary_edges << " boundary edges, "
+        << n.nonmanifold_vertices << " non-manifold vertices (is_manifold), "
+        << n.isolated_vertices << " isolated; fixed_nonmanifold: " << n.flagged_vertices
+        << " vertices, " << n.flagged_edges << " edges, " << n.flagged_faces << " faces\n";
     out << "file:     " << loaded.file_vertex_count() << " vertices, " << loaded.faces.size()
         << " faces\n";
 }
