@@ -202,8 +202,9 @@ void print_import_notes(std::ostream& out, const LoadedMesh& loaded) {
     if (const auto split = loaded.face_count(FaceFate::split_off))
         out << "note: OpenMesh could not add " << split << " face(s) at complex (non-manifold or"
             << " inconsistently oriented) edges or vertices and added them on "
-            << loaded.duplicated_vertex_count() << " fresh vertex copies; the copies are mapped"
-            << " back to the file vertices they copy\n";
+            << loaded.duplicated_vertex_count() << " fresh vertex copies (an original used only by"
+            << " such faces is left isolated in OpenMesh); the copies are mapped back to the file"
+            << " vertices they copy\n";
     if (const auto dropped = loaded.face_count(FaceFate::dropped))
         out << "note: OpenMesh dropped " << dropped << " face(s) with repeated or invalid indices;"
             << " the library receives them and keeps them as faces (degenerate when they have"
