@@ -1,0 +1,47 @@
+"""Gf matrices to the C API's matrix layout.
+
+Gf uses row vectors: a point transforms as ``p' = p * M`` and the translation sits in the
+last row. The C API uses column vectors (``p' = M p``, translation in the last column) and
+stores matrices column-major. The column-vector matrix is the transpose of the row-vector
+one, and the column-major storage of a transpose is the row-major storage of the original:
+so a Gf matrix's own flat (row-major) storage already is the C API's column-major storage.
+``tests/test_matrices.py`` checks this against a transform computed both ways.
+"""
+
+from array import array
+
+from pxr import Gf, Vt
+
+_IDENTITY = Gf.Matrix4d(1.0)
+
+
+def flatten_matrices(matrices, extra_identities=0):
+    """Column-major float32 storage (16 floats each) of a ``Vt.Matrix4dArray``.
+
+    ``extra_identities`` identity matrices are appended (the bone that joints a mesh names
+    but its skeleton lacks are mapped to, as UsdSkel's joint mapper does).
+    """
+    if not isinstance(matrices, Vt.Matrix4dArray):
+        matrices = Vt.Matrix4dArray(list(matrices))
+    flat = array("f", memoryview(matrices).cast("B").cast("d"))
+    for _ in range(extra_identities):
+        flat.extend(_IDENTITY_FLAT)
+    return flat
+
+
+_IDENTITY_FLAT = array("f", [float(_IDENTITY[r][c]) for r in range(4) for c in range(4)])
+
+
+def is_identity(matrix, tolerance=0.0):
+    """Whether a ``Gf.Matrix4d`` equals the identity within ``tolerance`` per entry."""
+    return all(
+        abs(matrix[r][c] - _IDENTITY[r][c]) <= tolerance for r in range(4) for c in range(4)
+    )
+
+
+def transform_points(matrix, points):
+    """``points`` (``Vt.Vec3fArray``) times ``matrix`` (row vectors), in double precision;
+    the array itself when ``matrix`` is the identity."""
+    if matrix == _IDENTITY:
+        return points
+    return Vt.Vec3fArray([Gf.Vec3f(matrix.Transform(Gf.Vec3d(p))) for p in points])
