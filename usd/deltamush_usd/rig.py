@@ -14,7 +14,7 @@ import math
 from array import array
 from dataclasses import dataclass, field
 
-from pxr import Gf, Usd, UsdGeom, UsdSkel, Vt
+from pxr import Gf, Tf, Usd, UsdGeom, UsdSkel, Vt
 
 from deltamush_usd.errors import AdapterError
 from deltamush_usd.matrices import flatten_matrices, is_identity
@@ -44,6 +44,7 @@ class SkinnedMesh:
 class Character:
     """Everything the deformer needs for one skeleton and its skinned meshes."""
 
+    stage: Usd.Stage  # kept so the prims and queries below stay valid
     root: Usd.Prim
     skeleton_query: UsdSkel.SkeletonQuery
     meshes: list
@@ -203,6 +204,7 @@ def _build_character(root_prim, skel_query, skinning_queries):
             "them, UsdSkel does not, so those vertices differ from UsdSkel's skinning"
         )
     return Character(
+        stage=root_prim.GetStage(),
         root=root_prim,
         skeleton_query=skel_query,
         meshes=meshes,
@@ -263,7 +265,16 @@ class _MeshPart:
         self.face_indices = array("I", indices)
 
     def _read_influences(self, query, joint_count):
-        indices, weights = query.ComputeVaryingJointInfluences(self.point_count)
+        if not query.HasJointInfluences():
+            raise AdapterError(
+                f"{self.path}: bound to a skeleton but has no joint influences "
+                "(primvars:skel:jointIndices and primvars:skel:jointWeights)"
+            )
+        try:
+            influences = query.ComputeVaryingJointInfluences(self.point_count)
+        except Tf.ErrorException:
+            influences = None
+        indices, weights = influences if influences else (None, None)
         k = query.GetNumInfluencesPerComponent()
         if indices is None or len(indices) != self.point_count * k or len(weights) != len(indices):
             raise AdapterError(

@@ -57,6 +57,8 @@ def usd_baked_stage(input_path, first, last):
     """A stage over ``input_path`` whose (anonymous, strongest) root layer holds
     ``UsdSkel.BakeSkinning`` over ``first..last``: the reference result."""
     root_layer = Sdf.Layer.CreateAnonymous(".usda")
+    # Same rate as the input, or USD would rescale the input's time samples.
+    root_layer.timeCodesPerSecond = Sdf.Layer.FindOrOpen(str(input_path)).timeCodesPerSecond
     root_layer.subLayerPaths.append(str(input_path))
     stage = Usd.Stage.Open(root_layer)
     stage.SetEditTarget(Usd.EditTarget(root_layer))
