@@ -49,7 +49,7 @@ class Character:
     skeleton_query: UsdSkel.SkeletonQuery
     meshes: list
     rest_points: array  # 'f', xyz per vertex, skeleton space
-    face_sizes: object  # array('I') or None when every face is a triangle
+    face_sizes: array  # 'I', corners of each face (given even for triangles)
     face_indices: array  # 'I', offsets applied
     joint_count: int
     bone_count: int  # joint_count, plus one identity bone when a mesh names a missing joint
@@ -209,7 +209,7 @@ def _build_character(root_prim, skel_query, skinning_queries):
         skeleton_query=skel_query,
         meshes=meshes,
         rest_points=rest,
-        face_sizes=None if all(s == 3 for s in face_sizes) else face_sizes,
+        face_sizes=face_sizes,
         face_indices=face_indices,
         joint_count=joint_count,
         bone_count=bone_count,

@@ -13,7 +13,7 @@ def test_shared_characters_read_as_one_character_each():
         (character,) = rig.read_characters(rig.open_stage(require(path)))
         assert character.vertex_count == vertices
         assert len(character.face_indices) == 3 * faces
-        assert character.face_sizes is None  # all triangles
+        assert set(character.face_sizes) == {3}  # all triangles
         assert character.bone_count == character.joint_count == joints
         assert len(character.bone_indices) == vertices * character.influences
         assert max(character.bone_indices) < joints
