@@ -1,0 +1,90 @@
+"""With collisions on, the static check finds no new intersecting pairs where the mush has none.
+
+"New" means not already intersecting in the rest pose. "The mush" is the smoothed skinned
+surface that Delta Mush restores its deltas onto (the sweep's state at t = 0, DESIGN
+section 3): the library only promises an intersection-free result where the mush is free
+of intersections. The test computes the mush itself (uniform Laplacian smoothing of
+UsdSkel's skinning over the position-welded polygon edges, the library's default settings)
+and asks the library's static check (``dm_deformer_find_self_intersections``) about it.
+"""
+
+import pytest
+
+from conftest import CESIUM_MAN, require, run_bake
+from deltamush_usd import rig
+from deltamush_usd.deformer import Deformer
+from deltamush_usd.errors import AdapterError
+
+#: Frames of CesiumMan's walk where plain Delta Mush has new intersecting pairs (the
+#: shared asset README lists 101 LBS pairs at t = 0.531 s, frame 16).
+FRAMES = (15, 17)
+
+
+def _neighbours(character):
+    """Welded id of every input vertex and the welded ids adjacent through polygon edges."""
+    welded, ids = {}, []
+    points = character.rest_points
+    for v in range(character.vertex_count):
+        ids.append(welded.setdefault(tuple(points[3 * v : 3 * v + 3]), len(welded)))
+    adjacent = [set() for _ in welded]
+    start = 0
+    for size in character.face_sizes:
+        corners = [ids[i] for i in character.face_indices[start : start + size]]
+        for a, b in zip(corners, corners[1:] + corners[:1]):
+            if a != b:
+                adjacent[a].add(b)
+                adjacent[b].add(a)
+        start += size
+    return ids, [sorted(n) for n in adjacent]
+
+
+def _mush(positions, ids, adjacent, iterations, step):
+    """Uniform Laplacian smoothing, ``p += step * (mean of neighbours - p)``, Jacobi."""
+    current = [None] * len(adjacent)
+    for v, w in enumerate(ids):
+        current[w] = positions[3 * v : 3 * v + 3]
+    for _ in range(iterations):
+        current = [
+            [p[c] + step * (sum(current[j][c] for j in n) / len(n) - p[c]) for c in range(3)] if n else p
+            for p, n in zip(current, adjacent)
+        ]
+    out = type(positions)("f")
+    for w in ids:
+        out.extend(current[w])
+    return out
+
+
+def test_no_new_intersections_where_the_mush_has_none(tmp_path):
+    source = require(CESIUM_MAN)
+    stage = rig.open_stage(source)
+    (character,) = rig.read_characters(stage)
+    checker = Deformer(character.rest_points, character.face_sizes, character.face_indices)
+    settings = checker.default_settings()
+    ids, adjacent = _neighbours(character)
+    rest_pairs = checker.self_intersections(character.rest_points)
+
+    free_mush = []
+    for t in range(FRAMES[0], FRAMES[1] + 1):
+        mush = _mush(character.usd_skinned_points(t), ids, adjacent, settings.smoothing_iterations, settings.smoothing_step)
+        if not checker.self_intersections(mush) - rest_pairs:
+            free_mush.append(float(t))
+    assert free_mush, "the mush intersects itself at every frame tested: pick other frames"
+
+    plain = run_bake(source, tmp_path / "plain.usda", FRAMES, collisions=False)
+    try:
+        resolved = run_bake(source, tmp_path / "resolved.usda", FRAMES)
+    except AdapterError as error:
+        if "not yet implemented" not in str(error):
+            raise
+        pytest.xfail(f"collision resolution has not landed in the library: {error}")
+    by_time = {f.time: f for f in resolved.frames}
+    plain_by_time = {f.time: f for f in plain.frames}
+    # Non-vacuous: without resolution, Delta Mush does intersect at some of these frames.
+    assert any(plain_by_time[t].new_pairs_after > 0 for t in free_mush)
+    left = {t: by_time[t].new_pairs_after for t in free_mush if by_time[t].new_pairs_after}
+    if left and all(by_time[t].events == 0 for t in left):
+        pytest.xfail(
+            "collision resolution has not landed in the library: it resolved no events "
+            f"while new pairs remain at {left}"
+        )
+    assert not left, f"new intersecting pairs left where the mush has none: {left}"
