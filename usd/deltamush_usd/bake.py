@@ -83,9 +83,15 @@ class BakeSummary:
             out.append(
                 "intersecting triangle pairs not in the rest pose, sum over frames (worst frame):"
             )
-            out.append(f"  before (UsdSkel skinning): {_sum_and_worst(self.frames, 'new_pairs_before')}")
-            out.append(f"  after (baked):             {_sum_and_worst(self.frames, 'new_pairs_after')}")
-            out.append(f"  the rest pose itself has {self.rest_pairs} intersecting pairs (not counted)")
+            out.append(
+                f"  before (UsdSkel skinning): {_sum_and_worst(self.frames, 'new_pairs_before')}"
+            )
+            out.append(
+                f"  after (baked):             {_sum_and_worst(self.frames, 'new_pairs_after')}"
+            )
+            out.append(
+                f"  the rest pose itself has {self.rest_pairs} intersecting pairs (not counted)"
+            )
         events = sum(f.events for f in self.frames)
         contacts = sum(f.mush_contacts for f in self.frames)
         out.append(f"collision events resolved: {events}; pairs in contact in the mush: {contacts}")

@@ -122,9 +122,7 @@ def write_bake(cache, input_stage, input_path, output_path):
     output_path = Path(output_path)
     cache_path = cache_path_for(output_path)
     start, end = min(cache.times), max(cache.times)
-    set_time_metadata(
-        cache.layer, cache.time_codes_per_second, cache.frames_per_second, start, end
-    )
+    set_time_metadata(cache.layer, cache.time_codes_per_second, cache.frames_per_second, start, end)
     sublayers = [
         relative_asset_path(cache_path, output_path.parent),
         relative_asset_path(input_path, output_path.parent),

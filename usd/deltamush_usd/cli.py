@@ -32,12 +32,25 @@ def _parser():
     )
     b.add_argument("input", metavar="INPUT", help="a .usd/.usda/.usdc file with UsdSkel characters")
     b.add_argument("-o", "--output", required=True, metavar="OUTPUT", help=".usda, .usdc or .usd")
-    b.add_argument("--frames", metavar="A:B", help="time codes A to B, both included (default: the stage's range)")
-    b.add_argument("--iterations", type=int, metavar="N", help="smoothing iterations (default: the library's, 10)")
+    b.add_argument(
+        "--frames",
+        metavar="A:B",
+        help="time codes A to B, both included (default: the stage's range)",
+    )
+    b.add_argument(
+        "--iterations",
+        type=int,
+        metavar="N",
+        help="smoothing iterations (default: the library's, 10)",
+    )
     b.add_argument("--no-mush", action="store_true", help="plain skinning: 0 smoothing iterations")
     b.add_argument("--no-collisions", action="store_true", help="do not resolve self-intersections")
-    b.add_argument("--threads", type=int, metavar="N", help="worker threads (default 0 = all cores)")
-    b.add_argument("--no-check", action="store_true", help="skip counting intersecting pairs (faster)")
+    b.add_argument(
+        "--threads", type=int, metavar="N", help="worker threads (default 0 = all cores)"
+    )
+    b.add_argument(
+        "--no-check", action="store_true", help="skip counting intersecting pairs (faster)"
+    )
     b.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
     s = commands.add_parser(
@@ -70,8 +83,9 @@ def _run_stitch(args):
     started = time.perf_counter()
     cache_path, times = stitch(args.chunks, args.output)
     print(
-        f"stitched {len(args.chunks)} chunks ({len(times)} time codes, {times[0]:g}..{times[-1]:g}) "
-        f"in {time.perf_counter() - started:.1f} s: wrote {args.output} (open this) and {cache_path}"
+        f"stitched {len(args.chunks)} chunks ({len(times)} time codes, "
+        f"{times[0]:g}..{times[-1]:g}) in {time.perf_counter() - started:.1f} s: "
+        f"wrote {args.output} (open this) and {cache_path}"
     )
 
 

@@ -131,7 +131,9 @@ class Deformer:
         self._require_open()
         _check_typecode(positions, "f", "positions")
         if len(positions) != 3 * self.vertex_count:
-            raise AdapterError(f"{len(positions) // 3} positions given, the mesh has {self.vertex_count}")
+            raise AdapterError(
+                f"{len(positions) // 3} positions given, the mesh has {self.vertex_count}"
+            )
         count = ctypes.c_size_t()
         args = (self._handle, _pointer(positions, ctypes.c_float), 0)
         self._call("dm_deformer_find_self_intersections", *args, None, 0, ctypes.byref(count))

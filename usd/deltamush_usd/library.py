@@ -214,7 +214,9 @@ def _declare(lib):
         try:
             function = getattr(lib, name)
         except AttributeError:
-            raise AdapterError(f"{lib._name} does not export {name}: wrong or old library") from None
+            raise AdapterError(
+                f"{lib._name} does not export {name}: wrong or old library"
+            ) from None
         function.restype = restype
         function.argtypes = argtypes
 
@@ -239,9 +241,7 @@ def load():
     _declare(lib)
     major = lib.dm_version() >> 16
     if major != ABI_MAJOR:
-        raise AdapterError(
-            f"{path} has C ABI version {major}.x, this adapter needs {ABI_MAJOR}.x"
-        )
+        raise AdapterError(f"{path} has C ABI version {major}.x, this adapter needs {ABI_MAJOR}.x")
     _LOADED = lib
     return lib
 

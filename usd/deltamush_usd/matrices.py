@@ -34,9 +34,7 @@ _IDENTITY_FLAT = array("f", [float(_IDENTITY[r][c]) for r in range(4) for c in r
 
 def is_identity(matrix, tolerance=0.0):
     """Whether a ``Gf.Matrix4d`` equals the identity within ``tolerance`` per entry."""
-    return all(
-        abs(matrix[r][c] - _IDENTITY[r][c]) <= tolerance for r in range(4) for c in range(4)
-    )
+    return all(abs(matrix[r][c] - _IDENTITY[r][c]) <= tolerance for r in range(4) for c in range(4))
 
 
 def transform_points(matrix, points):

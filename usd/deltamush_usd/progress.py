@@ -40,7 +40,8 @@ class ProgressBar:
         rate = self.done / elapsed if elapsed > 0 else 0.0
         eta = (self.total - self.done) / rate if rate > 0 else 0.0
         bar = "#" * filled + "." * (self.width - filled)
-        return f"[{bar}] {self.done}/{self.total} {self.label} {rate:.1f}/s eta {eta:.0f} s {note}".rstrip()
+        counts = f"{self.done}/{self.total} {self.label}"
+        return f"[{bar}] {counts} {rate:.1f}/s eta {eta:.0f} s {note}".rstrip()
 
     def close(self):
         """Ends the bar's line on a terminal."""

@@ -94,7 +94,9 @@ class Character:
     def skeleton_to_mesh(self, mesh, xform_cache):
         """The matrix taking skeleton-space points to ``mesh``'s local space (row vectors)
         at the xform cache's time: skeleton-to-world times world-to-mesh."""
-        skel_to_world = xform_cache.GetLocalToWorldTransform(self.skeleton_query.GetSkeleton().GetPrim())
+        skel_to_world = xform_cache.GetLocalToWorldTransform(
+            self.skeleton_query.GetSkeleton().GetPrim()
+        )
         mesh_to_world = xform_cache.GetLocalToWorldTransform(mesh.prim)
         return skel_to_world * mesh_to_world.GetInverse()
 
@@ -181,9 +183,8 @@ def _build_character(root_prim, skel_query, skinning_queries):
     influences = max(p.influences for p in parts)
     methods = {q.GetSkinningMethod() for q in skinning_queries}
     if len(methods) > 1:
-        raise AdapterError(
-            f"{skel_query.GetSkeleton().GetPath()}: its meshes mix skinning methods {sorted(methods)}"
-        )
+        skeleton = skel_query.GetSkeleton().GetPath()
+        raise AdapterError(f"{skeleton}: its meshes mix skinning methods {sorted(methods)}")
     needs_identity = any(p.needs_identity for p in parts)
     bone_count = joint_count + (1 if needs_identity else 0)
     rest, face_sizes, face_indices = array("f"), array("I"), array("I")
@@ -323,7 +324,6 @@ class _MeshPart:
                 else:
                     bone_indices.append(0)
                     bone_weights.append(0.0)
-
 
 
 def _joint_map(query, joint_count):

@@ -65,7 +65,9 @@ def stitch(chunk_paths, output_path):
     chunks = [Chunk(p) for p in chunk_paths]
     first = chunks[0]
     output_path = Path(output_path)
-    check_output_path(output_path, [first.input_path] + [c.path for c in chunks] + [c.cache_path for c in chunks])
+    check_output_path(
+        output_path, [first.input_path] + [c.path for c in chunks] + [c.cache_path for c in chunks]
+    )
     for chunk in chunks[1:]:
         _check_same(first, chunk)
     merged = Sdf.Layer.CreateAnonymous(".usda")

@@ -148,28 +148,31 @@ def build_rig(path, with_mapper=True, with_constant=True):
 
     UsdGeom.Xform.Define(stage, "/Rig/Body").AddTranslateOp().Set(Gf.Vec3d(0.25, 0, 0))
     points, counts, indices = _box_grid(0.5, 2.0, 8)
-    n = len(points)
     # The mesh's own joint order: "a/b/c" first, then "a", then "z" (not in the skeleton).
     order = ["a/b/c", "a", "z"] if with_mapper else joints
+    # Mapped: indices [1, 0, 2] are a, a/b/c, z. Unmapped: a, a/b/c, a/b.
+    per_vertex = [1, 0, 2] if with_mapper else [0, 2, 1]
     ji, jw = [], []
-    for i, p in enumerate(points):
+    for p in points:
         t = p[1] / 2.0
-        if with_mapper:
-            ji += [1, 0, 2]  # a, a/b/c, z
-            jw += [1 - t, 0.9 * t, 0.1 * t]
-        else:
-            ji += [0, 2, 1]
-            jw += [1 - t, 0.9 * t, 0.1 * t]
-    body, binding = _skin_strip(stage, "/Rig/Body/Strip", skel.GetPath(), points, counts, indices, ji, jw, 3)
+        ji += per_vertex
+        jw += [1 - t, 0.9 * t, 0.1 * t]
+    body, binding = _skin_strip(
+        stage, "/Rig/Body/Strip", skel.GetPath(), points, counts, indices, ji, jw, 3
+    )
     body.AddRotateYOp().Set(15.0)
     if with_mapper:
         binding.CreateJointsAttr(order)
     geom_bind = Gf.Matrix4d(1).SetRotate(Gf.Rotation(Gf.Vec3d(0, 1, 0), -10))
-    binding.CreateGeomBindTransformAttr(geom_bind * Gf.Matrix4d(1).SetTranslate(Gf.Vec3d(0.1, 0.05, 0)))
+    binding.CreateGeomBindTransformAttr(
+        geom_bind * Gf.Matrix4d(1).SetTranslate(Gf.Vec3d(0.1, 0.05, 0))
+    )
     if with_constant:
         cube_points = [(x, y + 1.2, z + 0.6) for x in (0, 0.2) for y in (0, 0.2) for z in (0, 0.2)]
         cube_faces = [0, 1, 3, 2, 4, 6, 7, 5, 0, 4, 5, 1, 2, 3, 7, 6, 0, 2, 6, 4, 1, 5, 7, 3]
-        _skin_strip(stage, "/Rig/Prop", skel.GetPath(), cube_points, [4] * 6, cube_faces, [1], [1.0], 1)
+        _skin_strip(
+            stage, "/Rig/Prop", skel.GetPath(), cube_points, [4] * 6, cube_faces, [1], [1.0], 1
+        )
     stage.GetRootLayer().Save()
     return path
 

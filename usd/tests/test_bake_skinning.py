@@ -1,9 +1,17 @@
 """With Delta Mush and collisions off, the bake must equal ``UsdSkel.BakeSkinning``."""
 
 import pytest
+from conftest import (
+    CESIUM_MAN,
+    MAKEHUMAN,
+    bbox_diagonal,
+    max_distance,
+    require,
+    run_bake,
+    usd_baked_stage,
+    world_points,
+)
 from pxr import Usd
-
-from conftest import CESIUM_MAN, MAKEHUMAN, bbox_diagonal, max_distance, require, run_bake, usd_baked_stage, world_points
 
 #: Relative tolerance: 1e-5 of the rest mesh's bounding-box diagonal.
 TOLERANCE = 1e-5
@@ -23,10 +31,16 @@ def _compare_with_usd(input_path, output_path, frames):
     reference = usd_baked_stage(input_path, *frames)
     rest = Usd.Stage.Open(str(input_path))
     worst = 0.0
-    for mesh_path in [m for m in (p.GetPath() for p in rest.Traverse()) if rest.GetPrimAtPath(m).GetTypeName() == "Mesh"]:
+    for mesh_path in [
+        m
+        for m in (p.GetPath() for p in rest.Traverse())
+        if rest.GetPrimAtPath(m).GetTypeName() == "Mesh"
+    ]:
         diagonal = bbox_diagonal(world_points(rest, mesh_path, Usd.TimeCode.Default()))
         for t in summary.times:
-            error = max_distance(world_points(ours, mesh_path, t), world_points(reference, mesh_path, t))
+            error = max_distance(
+                world_points(ours, mesh_path, t), world_points(reference, mesh_path, t)
+            )
             worst = max(worst, error / diagonal)
     return worst
 
@@ -40,10 +54,17 @@ def test_plain_skinning_equals_usd_bake_skinning(tmp_path, input_path, frames):
 def test_synthetic_rig_equals_usd_bake_skinning(tmp_path, rig_file):
     """Joint mapper with a missing joint, constant influences, geomBindTransform, quads,
     mesh and skeleton transforms, a fractional time sample: all as UsdSkel does them."""
-    summary = run_bake(rig_file, tmp_path / "out.usda", None, mush=False, collisions=False, check=False)
+    summary = run_bake(
+        rig_file, tmp_path / "out.usda", None, mush=False, collisions=False, check=False
+    )
     assert summary.times == [1.0, 2.0, 2.5, 3.0]
     ours = Usd.Stage.Open(str(tmp_path / "out.usda"))
     reference = usd_baked_stage(rig_file, 1, 3)
     for mesh_path in ["/Rig/Body/Strip", "/Rig/Prop"]:
         for t in summary.times:
-            assert max_distance(world_points(ours, mesh_path, t), world_points(reference, mesh_path, t)) < 1e-5
+            assert (
+                max_distance(
+                    world_points(ours, mesh_path, t), world_points(reference, mesh_path, t)
+                )
+                < 1e-5
+            )

@@ -4,9 +4,8 @@ import subprocess
 import sys
 
 import pytest
-from pxr import Usd, UsdGeom, UsdSkel
-
 from conftest import CESIUM_MAN, build_rig, require
+from pxr import Usd, UsdGeom, UsdSkel
 
 
 def _run(*args, cwd):
@@ -21,12 +20,16 @@ def _run(*args, cwd):
 
 def test_bake_and_stitch_from_the_command_line(tmp_path):
     source = require(CESIUM_MAN)
-    done = _run("bake", source, "-o", "a.usda", "--frames", "0:1", "--iterations", "5", cwd=tmp_path)
+    done = _run(
+        "bake", source, "-o", "a.usda", "--frames", "0:1", "--iterations", "5", cwd=tmp_path
+    )
     assert done.returncode == 0, done.stderr
     assert "baked 2 frames (0..1) of 1 mesh (3273 vertices" in done.stdout
     assert "before (UsdSkel skinning):" in done.stdout and "after (baked):" in done.stdout
     assert "2/2 frames" in done.stderr  # the progress bar
-    done = _run("bake", source, "-o", "b.usda", "--frames", "2:2", "--iterations", "5", "-q", cwd=tmp_path)
+    done = _run(
+        "bake", source, "-o", "b.usda", "--frames", "2:2", "--iterations", "5", "-q", cwd=tmp_path
+    )
     assert done.returncode == 0, done.stderr
     done = _run("stitch", "a.usda", "b.usda", "-o", "shot.usda", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
@@ -61,13 +64,21 @@ def _mismatched_counts(path):
 
 
 def _unreadable(path):
-    path.write_text("#usda 1.0\ndef Mesh \"A\" { this is not usd\n")
+    path.write_text('#usda 1.0\ndef Mesh "A" { this is not usd\n')
 
 
 BAD_INPUTS = [
     pytest.param(_no_skel_root, "no SkelRoot prim found", id="no-skelroot"),
-    pytest.param(_mesh_without_influences, "/Rig/Prop: bound to a skeleton but has no joint influences", id="no-influences"),
-    pytest.param(_mismatched_counts, "/Rig/Body/Strip: joint influences do not match its 18 points", id="mismatched-counts"),
+    pytest.param(
+        _mesh_without_influences,
+        "/Rig/Prop: bound to a skeleton but has no joint influences",
+        id="no-influences",
+    ),
+    pytest.param(
+        _mismatched_counts,
+        "/Rig/Body/Strip: joint influences do not match its 18 points",
+        id="mismatched-counts",
+    ),
     pytest.param(_unreadable, "cannot read", id="unreadable"),
     pytest.param(None, "no such file", id="missing"),
 ]

@@ -9,8 +9,8 @@ and asks the library's static check (``dm_deformer_find_self_intersections``) ab
 """
 
 import pytest
-
 from conftest import CESIUM_MAN, require, run_bake
+
 from deltamush_usd import rig
 from deltamush_usd.deformer import Deformer
 from deltamush_usd.errors import AdapterError
@@ -45,7 +45,9 @@ def _mush(positions, ids, adjacent, iterations, step):
         current[w] = positions[3 * v : 3 * v + 3]
     for _ in range(iterations):
         current = [
-            [p[c] + step * (sum(current[j][c] for j in n) / len(n) - p[c]) for c in range(3)] if n else p
+            [p[c] + step * (sum(current[j][c] for j in n) / len(n) - p[c]) for c in range(3)]
+            if n
+            else p
             for p, n in zip(current, adjacent)
         ]
     out = type(positions)("f")
@@ -65,7 +67,13 @@ def test_no_new_intersections_where_the_mush_has_none(tmp_path):
 
     free_mush = []
     for t in range(FRAMES[0], FRAMES[1] + 1):
-        mush = _mush(character.usd_skinned_points(t), ids, adjacent, settings.smoothing_iterations, settings.smoothing_step)
+        mush = _mush(
+            character.usd_skinned_points(t),
+            ids,
+            adjacent,
+            settings.smoothing_iterations,
+            settings.smoothing_step,
+        )
         if not checker.self_intersections(mush) - rest_pairs:
             free_mush.append(float(t))
     assert free_mush, "the mush intersects itself at every frame tested: pick other frames"

@@ -3,9 +3,8 @@
 import hashlib
 
 import pytest
-from pxr import Sdf, Usd, UsdGeom
-
 from conftest import CESIUM_MAN, require, run_bake, skinned_mesh_paths
+from pxr import Sdf, Usd, UsdGeom
 
 MESH = "/CesiumMan/Cesium_Man_0"
 
@@ -66,7 +65,9 @@ def test_skinning_is_blocked_in_the_output(baked):
     assert skinned_mesh_paths(Usd.Stage.Open(str(out))) == []
     cache = Sdf.Layer.FindOrOpen(str(out.parent / "shot.cache.usda"))
     rel = cache.GetRelationshipAtPath(Sdf.Path(MESH).AppendProperty("skel:skeleton"))
-    assert rel is not None and rel.targetPathList.isExplicit and not rel.targetPathList.explicitItems
+    assert (
+        rel is not None and rel.targetPathList.isExplicit and not rel.targetPathList.explicitItems
+    )
 
 
 def test_input_is_never_modified(baked):

@@ -5,8 +5,8 @@ import re
 from array import array
 
 import pytest
-
 from conftest import REPO
+
 from deltamush_usd import library
 from deltamush_usd.deformer import Deformer
 from deltamush_usd.errors import AdapterError
@@ -29,7 +29,7 @@ def _header_structs():
     structs = {}
     for name, body in re.findall(r"typedef struct (\w+) \{(.*?)\} \1;", text, flags=re.S):
         fields = []
-        for line in filter(None, (l.strip() for l in body.split(";"))):
+        for line in filter(None, (part.strip() for part in body.split(";"))):
             match = re.fullmatch(r"(.*?)\s*(\w+)(\[\d+\])?", line)
             fields.append((match.group(2), " ".join(match.group(1).split()).replace(" *", " *")))
         structs[name] = fields
@@ -48,7 +48,7 @@ def test_mirrors_match_the_header_field_by_field():
 
 def test_header_prototypes_match_the_declared_ones():
     text = HEADER.read_text()
-    for name, (restype, argtypes) in library._PROTOTYPES.items():
+    for name, (_, argtypes) in library._PROTOTYPES.items():
         match = re.search(rf"\b{name}\((.*?)\);", text)
         assert match, name
         params = [p for p in match.group(1).split(",") if p.strip() != "void"]
@@ -71,7 +71,9 @@ def test_defaults_come_from_the_library(name):
 
 def test_library_errors_carry_the_status_and_message():
     triangle = array("f", [0, 0, 0, 1, 0, 0, 0, 1, 0])
-    with pytest.raises(AdapterError, match="dm_deformer_create failed: DM_STATUS_INDEX_OUT_OF_RANGE: .+"):
+    with pytest.raises(
+        AdapterError, match="dm_deformer_create failed: DM_STATUS_INDEX_OUT_OF_RANGE: .+"
+    ):
         Deformer(triangle, array("I", [3]), array("I", [0, 1, 7]))
 
 

@@ -3,13 +3,17 @@
 import math
 
 import pytest
-from pxr import Usd, UsdGeom
-
 from conftest import CESIUM_MAN, MAKEHUMAN, bbox_diagonal, max_distance, require, run_bake
+from pxr import Usd, UsdGeom
 
 CASES = [
     pytest.param(CESIUM_MAN, "/CesiumMan/Cesium_Man_0", (15, 16), id="CesiumMan"),
-    pytest.param(MAKEHUMAN, "/MakeHuman_female_game_engine/MakeHuman_female_game_engine_0", (30, 30), id="MakeHuman"),
+    pytest.param(
+        MAKEHUMAN,
+        "/MakeHuman_female_game_engine/MakeHuman_female_game_engine_0",
+        (30, 30),
+        id="MakeHuman",
+    ),
 ]
 
 

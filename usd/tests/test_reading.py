@@ -1,15 +1,18 @@
 """Reading UsdSkel characters (no C library needed)."""
 
 import pytest
+from conftest import CESIUM_MAN, MAKEHUMAN, build_rig, require
 from pxr import Gf, Usd, UsdGeom, UsdSkel, Vt
 
-from conftest import CESIUM_MAN, MAKEHUMAN, build_rig, require
 from deltamush_usd import rig
 from deltamush_usd.errors import AdapterError
 
 
 def test_shared_characters_read_as_one_character_each():
-    for path, vertices, faces, joints in [(CESIUM_MAN, 3273, 4672, 19), (MAKEHUMAN, 13380, 26756, 53)]:
+    for path, vertices, faces, joints in [
+        (CESIUM_MAN, 3273, 4672, 19),
+        (MAKEHUMAN, 13380, 26756, 53),
+    ]:
         (character,) = rig.read_characters(rig.open_stage(require(path)))
         assert character.vertex_count == vertices
         assert len(character.face_indices) == 3 * faces
@@ -88,7 +91,9 @@ def test_mesh_bound_without_influences_is_an_error(tmp_path):
         prim.RemoveProperty(binding.GetJointIndicesPrimvar().GetAttr().GetName())
         prim.RemoveProperty(binding.GetJointWeightsPrimvar().GetAttr().GetName())
 
-    with pytest.raises(AdapterError, match="/Rig/Prop: bound to a skeleton but has no joint influences"):
+    with pytest.raises(
+        AdapterError, match="/Rig/Prop: bound to a skeleton but has no joint influences"
+    ):
         rig.read_characters(_stage_with(tmp_path, drop_influences))
 
 
