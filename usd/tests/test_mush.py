@@ -28,7 +28,8 @@ def test_delta_mush_differs_from_skinning_and_stays_finite(tmp_path, input_path,
     run_bake(source, tmp_path / "plain.usdc", frames, mush=False, collisions=False, check=False)
     run_bake(source, tmp_path / "mush.usdc", frames, collisions=False, check=False)
     run_bake(source, tmp_path / "mush3.usdc", frames, iterations=3, collisions=False, check=False)
-    rest = UsdGeom.Mesh(Usd.Stage.Open(str(source)).GetPrimAtPath(mesh_path)).GetPointsAttr().Get()
+    input_stage = Usd.Stage.Open(str(source))
+    rest = UsdGeom.Mesh(input_stage.GetPrimAtPath(mesh_path)).GetPointsAttr().Get()
     diagonal = bbox_diagonal(rest)
     for t in range(frames[0], frames[1] + 1):
         plain = _points(tmp_path / "plain.usdc", mesh_path, t)
