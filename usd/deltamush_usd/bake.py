@@ -172,10 +172,10 @@ def bake(input_path, output_path, options=None, progress=True):
     if not input_path.is_file():
         raise AdapterError(f"{input_path}: no such file")
     check_output_path(output_path, [input_path])
-    lib = library.load()
     stage = rig.open_stage(input_path)
     characters = rig.read_characters(stage)
     times = bake_times(stage, characters, options.frames)
+    lib = library.load()
     deformers = [_bind_deformer(c, options, lib) for c in characters]
     try:
         rest_sets = [d.self_intersections(c.rest_points) for c, d in zip(characters, deformers)]

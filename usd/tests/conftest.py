@@ -14,6 +14,11 @@ from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt
 from deltamush_usd.bake import BakeOptions, bake
 
 REPO = Path(__file__).resolve().parents[2]
+
+# The command-line tests run in other directories: a relative library path (as in the
+# README's test command) must keep pointing at the same file there.
+if os.environ.get("DELTAMUSH_LIBRARY"):
+    os.environ["DELTAMUSH_LIBRARY"] = str(Path(os.environ["DELTAMUSH_LIBRARY"]).resolve())
 DATA = Path(os.environ.get("DELTAMUSH_DATA", REPO.parent / "shared" / "data"))
 USD_ASSETS = DATA / "assets" / "usd"
 CESIUM_MAN = USD_ASSETS / "CesiumMan.usda"
