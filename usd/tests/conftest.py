@@ -147,7 +147,7 @@ def build_rig(path, with_mapper=True, with_constant=True):
     local = [world[0]] + [Gf.Matrix4d(1).SetTranslate(Gf.Vec3d(0, 1, 0))] * 2
     skel.CreateBindTransformsAttr(Vt.Matrix4dArray(world))
     skel.CreateRestTransformsAttr(Vt.Matrix4dArray(local))
-    angles = {1: [0, 10, 5], 2: [5, 60, 40], 2.5: [8, 75, 60], 3: [10, 90, 80]}
+    angles = {1: [0, 10, 5], 2: [5, 60, 40], 2.5: [8, 75, 60], 3: [10, 90, 70]}
     anim = _joint_animation(stage, "/Rig/Skel/Anim", joints, angles)
     UsdSkel.BindingAPI.Apply(skel.GetPrim()).CreateAnimationSourceRel().SetTargets([anim.GetPath()])
 

@@ -5,13 +5,14 @@ from conftest import (
     CESIUM_MAN,
     MAKEHUMAN,
     bbox_diagonal,
+    build_rig,
     max_distance,
     require,
     run_bake,
     usd_baked_stage,
     world_points,
 )
-from pxr import Usd
+from pxr import Usd, UsdSkel
 
 #: Relative tolerance: 1e-5 of the rest mesh's bounding-box diagonal.
 TOLERANCE = 1e-5
@@ -68,3 +69,22 @@ def test_synthetic_rig_equals_usd_bake_skinning(tmp_path, rig_file):
                 )
                 < 1e-5
             )
+
+
+def test_dual_quaternion_skinning_equals_usd_bake_skinning(tmp_path):
+    """``skel:skinningMethod = "dualQuaternion"`` selects the library's DQS, as UsdSkel's."""
+    path = build_rig(tmp_path / "dq.usda", with_constant=False)
+    stage = Usd.Stage.Open(str(path))
+    binding = UsdSkel.BindingAPI(stage.GetPrimAtPath("/Rig/Body/Strip"))
+    binding.CreateSkinningMethodAttr().Set(UsdSkel.Tokens.dualQuaternion)
+    stage.GetRootLayer().Save()
+    summary = run_bake(path, tmp_path / "out.usda", None, mush=False, collisions=False, check=False)
+    ours = Usd.Stage.Open(str(tmp_path / "out.usda"))
+    reference = usd_baked_stage(path, 1, 3)
+    linear = usd_baked_stage(build_rig(tmp_path / "lbs.usda", with_constant=False), 1, 3)
+    mesh = "/Rig/Body/Strip"
+    for t in summary.times:
+        expected = world_points(reference, mesh, t)
+        assert max_distance(world_points(ours, mesh, t), expected) < 1e-5
+    # Non-vacuous: at the strongest bend DQS and LBS differ visibly.
+    assert max_distance(world_points(linear, mesh, 3), world_points(reference, mesh, 3)) > 1e-2
