@@ -9,15 +9,19 @@ and asks the library's static check (``dm_deformer_find_self_intersections``) ab
 """
 
 import pytest
-from conftest import CESIUM_MAN, require, run_bake
+from conftest import CESIUM_MAN, MAKEHUMAN, require, run_bake
 
 from deltamush_usd import rig
 from deltamush_usd.deformer import Deformer
 from deltamush_usd.errors import AdapterError
 
-#: Frames of CesiumMan's walk where plain Delta Mush has new intersecting pairs (the
-#: shared asset README lists 101 LBS pairs at t = 0.531 s, frame 16).
-FRAMES = (15, 17)
+CASES = [
+    # CesiumMan's walk: the shared asset README lists 101 LBS pairs at t = 0.531 s (frame 16).
+    pytest.param(CESIUM_MAN, (15, 17), id="CesiumMan"),
+    # MakeHuman on its way to the elbow flex (frame 30): the mush is still free there, plain
+    # Delta Mush already intersects (64 new pairs, measured when this test was written).
+    pytest.param(MAKEHUMAN, (14, 14), id="MakeHuman"),
+]
 
 
 def _neighbours(character):
@@ -56,8 +60,9 @@ def _mush(positions, ids, adjacent, iterations, step):
     return out
 
 
-def test_no_new_intersections_where_the_mush_has_none(tmp_path):
-    source = require(CESIUM_MAN)
+@pytest.mark.parametrize("input_path,frames", CASES)
+def test_no_new_intersections_where_the_mush_has_none(tmp_path, input_path, frames):
+    source = require(input_path)
     stage = rig.open_stage(source)
     (character,) = rig.read_characters(stage)
     checker = Deformer(character.rest_points, character.face_sizes, character.face_indices)
@@ -66,7 +71,7 @@ def test_no_new_intersections_where_the_mush_has_none(tmp_path):
     rest_pairs = checker.self_intersections(character.rest_points)
 
     free_mush = []
-    for t in range(FRAMES[0], FRAMES[1] + 1):
+    for t in range(frames[0], frames[1] + 1):
         mush = _mush(
             character.usd_skinned_points(t),
             ids,
@@ -78,9 +83,9 @@ def test_no_new_intersections_where_the_mush_has_none(tmp_path):
             free_mush.append(float(t))
     assert free_mush, "the mush intersects itself at every frame tested: pick other frames"
 
-    plain = run_bake(source, tmp_path / "plain.usda", FRAMES, collisions=False)
+    plain = run_bake(source, tmp_path / "plain.usda", frames, collisions=False)
     try:
-        resolved = run_bake(source, tmp_path / "resolved.usda", FRAMES)
+        resolved = run_bake(source, tmp_path / "resolved.usda", frames)
     except AdapterError as error:
         if "not yet implemented" not in str(error):
             raise
