@@ -176,39 +176,49 @@ def bake(input_path, output_path, options=None, progress=True):
     characters = rig.read_characters(stage)
     times = bake_times(stage, characters, options.frames)
     lib = library.load()
-    deformers = [_bind_deformer(c, options, lib) for c in characters]
+    cache = CacheLayer(
+        stage.GetTimeCodesPerSecond(), stage.GetFramesPerSecond(), _custom_data(options, lib)
+    )
+    deformers = []
     try:
-        rest_sets = [d.self_intersections(c.rest_points) for c, d in zip(characters, deformers)]
-        cache = CacheLayer(
-            stage.GetTimeCodesPerSecond(),
-            stage.GetFramesPerSecond(),
-            _custom_data(options, lib),
-        )
-        summary = BakeSummary(
-            input_path=input_path,
-            output_path=output_path,
-            cache_path=None,
-            mesh_count=sum(len(c.meshes) for c in characters),
-            vertex_count=sum(c.vertex_count for c in characters),
-            character_count=len(characters),
-            rest_pairs=sum(len(s) for s in rest_sets),
-            warnings=[w for c in characters for w in c.warnings],
-            library_version=library.version_string(lib),
-        )
-        bar = ProgressBar(len(times), enabled=progress)
-        for t in times:
-            stats = FrameStats(t)
-            xform_cache = UsdGeom.XformCache(Usd.TimeCode(t))
-            for character, deformer, rest in zip(characters, deformers, rest_sets):
-                _bake_frame(character, deformer, rest, t, xform_cache, cache, stats, options.check)
-            summary.frames.append(stats)
-            bar.advance(f"t={t:g}")
-        bar.close()
+        deformers.extend(_bind_deformer(c, options, lib) for c in characters)
+        summary = _bake_frames(characters, deformers, times, cache, options, progress)
     finally:
-        for d in deformers:
-            d.close()
+        for deformer in deformers:
+            deformer.close()
+    summary.input_path, summary.output_path = input_path, output_path
+    summary.library_version = library.version_string(lib)
     summary.cache_path = write_bake(cache, stage, input_path, output_path)
     summary.seconds = clock.perf_counter() - started
+    return summary
+
+
+def _bake_frames(characters, deformers, times, cache, options, progress):
+    """Evaluates every character at every time code into ``cache``; returns the summary
+    (without paths and total time)."""
+    rest_sets = [
+        d.self_intersections(c.rest_points) if options.check else set()
+        for c, d in zip(characters, deformers)
+    ]
+    summary = BakeSummary(
+        input_path=None,
+        output_path=None,
+        cache_path=None,
+        mesh_count=sum(len(c.meshes) for c in characters),
+        vertex_count=sum(c.vertex_count for c in characters),
+        character_count=len(characters),
+        rest_pairs=sum(len(s) for s in rest_sets),
+        warnings=[w for c in characters for w in c.warnings],
+    )
+    bar = ProgressBar(len(times), enabled=progress)
+    for t in times:
+        stats = FrameStats(t)
+        xform_cache = UsdGeom.XformCache(Usd.TimeCode(t))
+        for character, deformer, rest in zip(characters, deformers, rest_sets):
+            _bake_frame(character, deformer, rest, t, xform_cache, cache, stats, options.check)
+        summary.frames.append(stats)
+        bar.advance(f"t={t:g}")
+    bar.close()
     return summary
 
 
