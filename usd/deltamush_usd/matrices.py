@@ -10,7 +10,7 @@ so a Gf matrix's own flat (row-major) storage already is the C API's column-majo
 
 from array import array
 
-from pxr import Gf, Vt
+from pxr import Gf, UsdSkel, Vt
 
 _IDENTITY = Gf.Matrix4d(1.0)
 
@@ -38,8 +38,19 @@ def is_identity(matrix, tolerance=0.0):
 
 
 def transform_points(matrix, points):
-    """``points`` (``Vt.Vec3fArray``) times ``matrix`` (row vectors), in double precision;
-    the array itself when ``matrix`` is the identity."""
+    """``points`` (``Vt.Vec3fArray``) times ``matrix`` (row vectors), as a new array; the
+    array itself when ``matrix`` is the identity.
+
+    Runs in C++: UsdSkel's linear blend skinning with ``matrix`` as the geomBindTransform and
+    one identity joint of weight 1 is exactly ``p * matrix`` (a Python loop is ~1000x slower).
+    """
     if matrix == _IDENTITY:
         return points
-    return Vt.Vec3fArray([Gf.Vec3f(matrix.Transform(Gf.Vec3d(p))) for p in points])
+    n = len(points)
+    out = Vt.Vec3fArray(points)
+    joints = Vt.Matrix4dArray([_IDENTITY])
+    if not UsdSkel.SkinPointsLBS(
+        matrix, joints, Vt.IntArray(n), Vt.FloatArray(n, 1.0), 1, out, True
+    ):
+        raise ValueError("UsdSkel.SkinPointsLBS refused to transform the points")
+    return out

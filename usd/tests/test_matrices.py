@@ -44,3 +44,14 @@ def test_transform_points_uses_row_vectors():
     assert math.dist(out[0], (1, 1, 0)) < 1e-6
     same = Vt.Vec3fArray([(1, 2, 3)])
     assert transform_points(Gf.Matrix4d(1), same) is same
+
+
+def test_transform_points_matches_gf_on_many_points():
+    m = Gf.Matrix4d().SetRotate(Gf.Rotation(Gf.Vec3d(1, 1, 0), 50)) * Gf.Matrix4d().SetTranslate(
+        Gf.Vec3d(-2, 0.5, 3)
+    )
+    points = Vt.Vec3fArray([(0.01 * i, 1 - 0.02 * i, 0.5) for i in range(200)])
+    out = transform_points(m, points)
+    assert len(out) == len(points)
+    for p, q in zip(points, out):
+        assert math.dist(q, m.Transform(Gf.Vec3d(p))) < 1e-5
