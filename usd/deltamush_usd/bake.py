@@ -101,6 +101,7 @@ class BakeSummary:
 
 
 def _sum_and_worst(frames, name):
+    """``sum (max M at t=T)`` of one FrameStats field over ``frames``."""
     values = [getattr(f, name) for f in frames]
     worst = max(range(len(values)), key=values.__getitem__)
     return f"{sum(values)} (max {values[worst]} at t={frames[worst].time:g})"

@@ -15,6 +15,7 @@ from deltamush_usd.stitch import stitch
 
 
 def _parser():
+    """The argparse parser of both subcommands."""
     parser = argparse.ArgumentParser(
         prog="python -m deltamush_usd",
         description="Bake deltamush point caches (Delta Mush without self-intersections) "
@@ -65,6 +66,7 @@ def _parser():
 
 
 def _run_bake(args):
+    """``bake``: options from ``args``, the bake, the summary on stdout."""
     if args.iterations is not None and args.iterations < 0:
         raise AdapterError("--iterations must be >= 0")
     options = BakeOptions(
@@ -80,6 +82,7 @@ def _run_bake(args):
 
 
 def _run_stitch(args):
+    """``stitch``: the chunks into ``args.output``, one line on stdout."""
     started = time.perf_counter()
     cache_path, times = stitch(args.chunks, args.output)
     print(

@@ -62,6 +62,7 @@ class Deformer:
         library.check(self._lib, getattr(self._lib, name)(*args), name)
 
     def _require_open(self):
+        """Fails once :meth:`close` has been called."""
         if self._handle is None:
             raise AdapterError("the deformer was closed")
 

@@ -247,6 +247,7 @@ class _MeshPart:
         self._read_influences(query, joint_count)
 
     def _read_faces(self, mesh):
+        """Face sizes and indices, checked against each other and the point count."""
         counts = mesh.GetFaceVertexCountsAttr().Get() or []
         indices = mesh.GetFaceVertexIndicesAttr().Get() or []
         if not counts:
@@ -266,6 +267,8 @@ class _MeshPart:
         self.face_indices = array("I", indices)
 
     def _read_influences(self, query, joint_count):
+        """Joint indices and weights per point (constant ones expanded), checked, and the
+        map from the mesh's joint order to the skeleton's."""
         if not query.HasJointInfluences():
             raise AdapterError(
                 f"{self.path}: bound to a skeleton but has no joint influences "

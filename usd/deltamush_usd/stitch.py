@@ -26,6 +26,7 @@ from deltamush_usd.rig import open_stage
 
 
 def _open_layer(path):
+    """The Sdf layer at ``path``, or an :class:`AdapterError`."""
     try:
         layer = Sdf.Layer.FindOrOpen(str(path))
     except Tf.ErrorException as error:
@@ -52,6 +53,7 @@ class Chunk:
             raise AdapterError(f"{self.cache_path}: not a cache layer written by `bake`")
 
     def _resolve(self, asset_path):
+        """A sublayer path of the chunk's stage as an absolute path."""
         return (self.path.parent / asset_path).resolve()
 
 
