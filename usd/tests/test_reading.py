@@ -2,7 +2,7 @@
 
 import pytest
 from conftest import CESIUM_MAN, MAKEHUMAN, build_rig, require
-from pxr import Gf, Usd, UsdGeom, UsdSkel, Vt
+from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt
 
 from deltamush_usd import rig
 from deltamush_usd.errors import AdapterError
@@ -132,3 +132,40 @@ def test_unreadable_file_is_an_error(tmp_path):
     bad.write_text("#usda 1.0\nthis is not usd {\n")
     with pytest.raises(AdapterError, match="cannot read"):
         rig.open_stage(bad)
+
+
+def test_every_skel_root_gives_a_character(tmp_path):
+    def add_second_rig(stage):
+        layer = stage.GetRootLayer()
+        assert Sdf.CopySpec(layer, "/Rig", layer, "/Rig2")
+        UsdSkel.BindingAPI(stage.GetPrimAtPath("/Rig2/Body/Strip")).GetSkeletonRel().SetTargets(
+            ["/Rig2/Skel"]
+        )
+        UsdSkel.BindingAPI(stage.GetPrimAtPath("/Rig2/Prop")).GetSkeletonRel().SetTargets(
+            ["/Rig2/Skel"]
+        )
+        anim_rel = UsdSkel.BindingAPI(stage.GetPrimAtPath("/Rig2/Skel")).GetAnimationSourceRel()
+        anim_rel.SetTargets(["/Rig2/Skel/Anim"])
+
+    characters = rig.read_characters(_stage_with(tmp_path, add_second_rig))
+    assert [str(c.skeleton_path) for c in characters] == ["/Rig/Skel", "/Rig2/Skel"]
+    assert [len(c.meshes) for c in characters] == [2, 2]
+
+
+def test_mixed_skinning_methods_are_refused(tmp_path):
+    def mix(stage):
+        binding = UsdSkel.BindingAPI(stage.GetPrimAtPath("/Rig/Prop"))
+        binding.CreateSkinningMethodAttr().Set(UsdSkel.Tokens.dualQuaternion)
+
+    with pytest.raises(AdapterError, match="mix skinning methods"):
+        rig.read_characters(_stage_with(tmp_path, mix))
+
+
+def test_unnormalised_weights_are_counted_and_warned(tmp_path):
+    def scale_weights(stage):
+        primvar = UsdSkel.BindingAPI(stage.GetPrimAtPath("/Rig/Prop")).GetJointWeightsPrimvar()
+        primvar.Set(Vt.FloatArray([0.5]))
+
+    (character,) = rig.read_characters(_stage_with(tmp_path, scale_weights))
+    assert character.unnormalised_vertex_count == 8  # the prop's constant weight, expanded
+    assert any("not summing to 1" in w for w in character.warnings)
