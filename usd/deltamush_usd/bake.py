@@ -180,6 +180,8 @@ def bake(input_path, output_path, options=None, progress=True):
     cache = CacheLayer(
         stage.GetTimeCodesPerSecond(), stage.GetFramesPerSecond(), _custom_data(options, lib)
     )
+    for root in {c.root.GetPath() for c in characters}:
+        cache.retype_skel_root(root)
     deformers = []
     try:
         deformers.extend(_bind_deformer(c, options, lib) for c in characters)

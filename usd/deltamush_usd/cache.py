@@ -3,7 +3,8 @@
 Layout of a bake to ``shot.usda``::
 
     shot.usda          the stage to open: subLayers = [@./shot.cache.usda@, @<input>@]
-    shot.cache.usda    over <mesh>: points and extent time samples, rel skel:skeleton = None
+    shot.cache.usda    over <mesh>: points and extent time samples, rel skel:skeleton = None;
+                       over <SkelRoot> retyped to Xform (as UsdSkel.BakeSkinning does)
 
 Both layers carry the input's timeCodesPerSecond and framesPerSecond (a sublayer with a
 different rate would be rescaled) and the baked time range; the stage file also copies the
@@ -89,6 +90,12 @@ class CacheLayer:
             skeleton.targetPathList.ClearEditsAndMakeExplicit()  # authors `= None`
             self._attributes[mesh_path] = (points.path, extent.path)
         return self._attributes[mesh_path]
+
+    def retype_skel_root(self, root_path):
+        """Makes the SkelRoot at ``root_path`` an Xform in this layer, as
+        ``UsdSkel.BakeSkinning`` does: a SkelRoot's computed bound comes from its skinned
+        meshes, and with skinning blocked it would shrink to the joints alone."""
+        Sdf.CreatePrimInLayer(self.layer, root_path).typeName = "Xform"
 
     def add_sample(self, mesh_path, time, points):
         """Writes ``points`` (``Vt.Vec3fArray``) and their extent at ``time``."""

@@ -82,3 +82,19 @@ def test_format_follows_the_extension(tmp_path, rig_file, ext, magic):
     for path in (out, tmp_path / f"rig.cache{ext}"):
         assert path.read_bytes().startswith(magic)
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([out.name, f"rig.cache{ext}"])
+
+
+def test_skel_root_is_retyped_so_bounds_cover_the_baked_points(baked):
+    _, out, _ = baked
+    stage = Usd.Stage.Open(str(out))
+    root = stage.GetPrimAtPath("/CesiumMan")
+    assert root.GetTypeName() == "Xform"
+    mesh = UsdGeom.Mesh(stage.GetPrimAtPath(MESH))
+    for t in (0, 2):
+        lo, hi = mesh.GetExtentAttr().Get(t)
+        bound = UsdGeom.BBoxCache(t, [UsdGeom.Tokens.default_]).ComputeWorldBound(root)
+        box = bound.ComputeAlignedRange()
+        # Everything baked is inside the root's bound (a SkelRoot would bound the joints only).
+        assert all(
+            box.GetMin()[i] <= lo[i] + 1e-6 and hi[i] - 1e-6 <= box.GetMax()[i] for i in range(3)
+        )
