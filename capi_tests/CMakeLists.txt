@@ -42,10 +42,12 @@ dm_test(header_cxx test_header_cxx.cpp dm_static)
 
 find_program(CBINDGEN cbindgen HINTS "$ENV{HOME}/.cargo/bin")
 if(CBINDGEN)
+  # Regenerates the header into the build tree and compares it with the checked-in one
+  # (without touching the checked-in file).
   add_test(NAME header_up_to_date
-    COMMAND ${CBINDGEN} --quiet --verify --config ${DM_CRATE_DIR}/cbindgen.toml
-            --output ${DM_CRATE_DIR}/include/deltamush.h ${DM_CRATE_DIR}
-    WORKING_DIRECTORY ${DM_CRATE_DIR})
+    COMMAND ${CMAKE_COMMAND} -DCBINDGEN=${CBINDGEN} -DCRATE=${DM_CRATE_DIR}
+            -DGENERATED=${CMAKE_CURRENT_BINARY_DIR}/deltamush.generated.h
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_header.cmake)
 elseif(DM_REQUIRE_CBINDGEN)
   message(FATAL_ERROR "cbindgen 0.29.4 not found (cargo install cbindgen --version 0.29.4 --locked); "
                       "it runs the header drift test. -DDM_REQUIRE_CBINDGEN=OFF skips that test.")

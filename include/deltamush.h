@@ -431,14 +431,6 @@ typedef struct dm_topology_info {
     uint32_t degenerate_face_count;
 } dm_topology_info;
 
-
-
-
-
-
-
-
-
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus

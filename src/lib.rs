@@ -16,18 +16,32 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+// Only `capi` is read by cbindgen: the other modules carry `cbindgen:ignore` so none of the
+// Rust API's public constants or types leak into include/deltamush.h.
 pub mod capi;
+/// cbindgen:ignore
 pub mod ccd;
+/// cbindgen:ignore
 pub mod deformer;
+/// cbindgen:ignore
 pub mod error;
+/// cbindgen:ignore
 pub mod frames;
+/// cbindgen:ignore
 pub mod gltf_import;
+/// cbindgen:ignore
 pub mod intersections;
+/// cbindgen:ignore
 mod parallel;
+/// cbindgen:ignore
 pub mod settings;
+/// cbindgen:ignore
 pub mod skinning;
+/// cbindgen:ignore
 pub mod smoothing;
+/// cbindgen:ignore
 pub mod sweep;
+/// cbindgen:ignore
 pub mod topology;
 
 pub use deformer::Deformer;

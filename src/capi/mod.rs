@@ -24,7 +24,8 @@ pub mod version;
 #[cfg(test)]
 mod tests {
     /// Every name the header declares carries the library's prefix, so nothing of the Rust API
-    /// leaks into C and nothing can clash with a host's names.
+    /// leaks into C and nothing can clash with a host's names (lib.rs marks every other module
+    /// `cbindgen:ignore`).
     #[test]
     fn header_names_are_prefixed() {
         let header =
