@@ -115,6 +115,7 @@ struct Bound {
     skinned: Vec<Vec3A>,
     scratch: Vec<Vec3A>,
     mush: Vec<Vec3A>,
+    /// The mush as the collision resolver takes it (filled only when it runs).
     mush_points: Vec<Vec3>,
     positions: Vec<Vec3>,
 }
@@ -313,10 +314,10 @@ impl Deformer {
         self.bound.as_ref().map_or(&[], |b| &b.positions)
     }
 
-    /// The smoothed deformed mesh (mush) of the last evaluation per welded vertex (zeros
-    /// before any evaluation; empty before bind).
-    pub fn welded_mush(&self) -> &[Vec3] {
-        self.bound.as_ref().map_or(&[], |b| &b.mush_points)
+    /// The smoothed deformed mesh (mush) of the last evaluation per welded vertex (the rest
+    /// mush right after bind; empty before bind).
+    pub fn welded_mush(&self) -> &[Vec3A] {
+        self.bound.as_ref().map_or(&[], |b| &b.mush)
     }
 
     /// Per welded vertex delta scale of the last evaluation (all 1 without collision
@@ -376,15 +377,17 @@ impl Bound {
         threads.install(|| {
             smoothing.smooth(skinned, mush, scratch, iterations, parallel);
             frames.restore(mush, deltas, positions, parallel);
-            for_each_chunk(parallel, mush_points, |first, chunk| {
-                for (m, &s) in chunk.iter_mut().zip(&mush[first..]) {
-                    *m = s.into();
-                }
-            });
         });
         report.smoothing_ms = elapsed_ms(start);
         if let Some(resolver) = resolver {
             let start = Instant::now();
+            threads.install(|| {
+                for_each_chunk(parallel, mush_points, |first, chunk| {
+                    for (m, &s) in chunk.iter_mut().zip(&mush[first..]) {
+                        *m = s.into();
+                    }
+                })
+            });
             resolver.resolve(topology, mush_points, positions, report);
             report.collision_ms = elapsed_ms(start);
         }
