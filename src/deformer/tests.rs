@@ -210,3 +210,19 @@ fn collision_resolution_is_called_when_enabled() {
     assert!(d.report().collision_ms >= 0.0);
     assert_eq!(d.report().min_delta_scale, 1.0);
 }
+
+#[test]
+fn an_empty_mesh_binds_and_evaluates_to_nothing() {
+    let faces = FaceList {
+        sizes: None,
+        indices: &[],
+    };
+    let mut d = Deformer::new(&[], faces, DEFAULT_WELD_TOLERANCE).unwrap();
+    d.set_skin(Skin::new(0, 1, None, 4, vec![], vec![]).unwrap())
+        .unwrap();
+    d.bind(&Settings::default()).unwrap();
+    d.evaluate(&[Mat4::IDENTITY], &mut []).unwrap();
+    d.evaluate_points(&[], &mut []).unwrap();
+    assert_eq!(d.bbox_diagonal(), 0.0);
+    assert!(d.welded_positions().is_empty());
+}
