@@ -190,10 +190,16 @@ impl Deformer {
     }
 
     /// Precomputes the smoothing operator, the rest mush, frames and deltas for `settings`.
-    /// A skin is not needed to bind (only [`Deformer::evaluate`] needs one).
+    /// A skin is not needed to bind (only [`Deformer::evaluate`] needs one). On failure the
+    /// deformer is left unbound.
     pub fn bind(&mut self, settings: &Settings) -> Result<()> {
-        self.bound = None;
-        let threads = Threads::new(settings.thread_count)?;
+        // Keep the previous thread pool when the thread count is unchanged.
+        let threads = match self.bound.take() {
+            Some(previous) if previous.settings.thread_count == settings.thread_count => {
+                previous.threads
+            }
+            _ => Threads::new(settings.thread_count)?,
+        };
         let smoothing = SmoothingOperator::new(&self.topology, &settings.smoothing)?;
         let frames = FrameBuilder::new(&self.topology);
         let resolver = settings
