@@ -6,7 +6,9 @@ Run through benches/ipctk_compare.sh (it makes the venv and builds ours).
     python benches/ipctk_compare.py --ours target/release/examples/ccd_throughput \
         [--tolerance 1e-6] [--max-iterations 1000000] [--repeat 3]
 Each folder is measured with ipctk and right after with ours (the ccd_throughput example,
-`--only FOLDER --tsv`), so both see the same machine load.
+`--only FOLDER --tsv`), so both see the same machine load. Single-thread figures are process
+CPU time on both sides (over at least 0.3 s), so waiting for a shared machine's cores does not
+count; ours with all threads is wall time.
 """
 import argparse
 import pathlib
@@ -48,13 +50,18 @@ def measure(kind, queries, args):
     """(false negatives, false positives, queries per second, seconds) of ipctk."""
     ccd = (ipctk.tight_inclusion.point_triangle_ccd if kind == "vertex-face"
            else ipctk.tight_inclusion.edge_edge_ccd)
-    hits = []
-    start = time.perf_counter()
-    for pts, _ in queries:
-        hit, _toi, _tol = ccd(*pts, min_distance=args.min_separation, tmax=1.0,
-                              tolerance=args.tolerance, max_iterations=args.max_iterations)
-        hits.append(hit)
-    seconds = time.perf_counter() - start
+    def run_all():
+        return [ccd(*pts, min_distance=args.min_separation, tmax=1.0,
+                    tolerance=args.tolerance, max_iterations=args.max_iterations)[0]
+                for pts, _ in queries]
+    # Process CPU time, over at least 0.3 s (as ours single-threaded).
+    start = time.process_time()
+    hits = run_all()
+    calls = 1
+    while time.process_time() - start < 0.3:
+        run_all()
+        calls += 1
+    seconds = (time.process_time() - start) / calls
     fn = sum(1 for (_, t), h in zip(queries, hits) if t and not h)
     fp = sum(1 for (_, t), h in zip(queries, hits) if not t and h)
     return fn, fp, len(queries) / seconds, seconds
@@ -86,7 +93,7 @@ def main():
     ap.add_argument("--tolerance", type=float, default=1e-6)
     ap.add_argument("--max-iterations", type=int, default=1_000_000)
     ap.add_argument("--min-separation", type=float, default=0.0)
-    ap.add_argument("--repeat", type=int, default=3, help="runs of ours per timing (median)")
+    ap.add_argument("--repeat", type=int, default=3, help="minimum runs of ours per timing")
     args = ap.parse_args()
     print(f"ipctk {getattr(ipctk, '__version__', '?')}, tolerance {args.tolerance}, "
           f"max_iterations {args.max_iterations}, min separation {args.min_separation}")

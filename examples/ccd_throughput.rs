@@ -2,10 +2,12 @@
 //! `../shared/data/ccd-queries`, single thread and all threads.
 //!
 //! `cargo run --release --example ccd_throughput -- [--tolerance X] [--max-iterations N]
-//! [--min-separation X] [--method default|tight-inclusion] [--repeat R] [--only FOLDER] [--tsv]`
+//! [--min-separation X] [--method default|tight-inclusion|prefilters-only|order-only]
+//! [--repeat R] [--only FOLDER] [--tsv]`
 //!
-//! Each timing is the median of `R` runs (default 3). `--tsv` prints tab-separated rows for
-//! `benches/ipctk_compare.py`.
+//! Single-thread throughput is measured in process CPU time, all-threads throughput in wall
+//! time, each over at least `R` runs (default 3) and 0.3 s. `--tsv` prints tab-separated rows
+//! for `benches/ipctk_compare.py`.
 
 #[path = "../tests/common_ccd/mod.rs"]
 mod common_ccd;
@@ -42,11 +44,7 @@ fn parse_args() -> Args {
             "--min-separation" => args.options.min_separation = value().parse().unwrap(),
             "--repeat" => args.repeat = value().parse().unwrap(),
             "--method" => {
-                args.method = match value().as_str() {
-                    "tight-inclusion" => Method::TIGHT_INCLUSION,
-                    "default" => Method::DEFAULT,
-                    other => panic!("unknown method {other} (default | tight-inclusion)"),
-                }
+                args.method = method(&value());
             }
             "--tsv" => args.tsv = true,
             "--only" => args.only = Some(value()),
@@ -55,6 +53,27 @@ fn parse_args() -> Args {
     }
     args.options.validate().expect("invalid CCD options");
     args
+}
+
+/// The method named on the command line: `default`, `tight-inclusion`, or one of them with
+/// only the pre-filters (`prefilters-only`) or only the earliest-first order (`order-only`).
+fn method(name: &str) -> Method {
+    let (ti, fast) = (Method::TIGHT_INCLUSION, Method::DEFAULT);
+    match name {
+        "default" => fast,
+        "tight-inclusion" => ti,
+        "prefilters-only" => Method {
+            prefilters: fast.prefilters,
+            ..ti
+        },
+        "order-only" => Method {
+            order: fast.order,
+            ..ti
+        },
+        other => {
+            panic!("unknown method {other} (default|tight-inclusion|prefilters-only|order-only)")
+        }
+    }
 }
 
 /// The answers of one folder and how long they took.
@@ -71,25 +90,41 @@ fn answer(q: &Query, args: &Args) -> bool {
     ccd(q.primitive, q.start, q.end, &args.options, args.method).hit
 }
 
-/// Median wall time in seconds of `repeat` runs of `f`.
-fn median_seconds(repeat: usize, mut f: impl FnMut()) -> f64 {
-    let mut times: Vec<f64> = (0..repeat.max(1))
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64()
-        })
-        .collect();
-    times.sort_by(f64::total_cmp);
-    times[times.len() / 2]
+/// User plus system CPU seconds of this process so far (from `/proc/self/stat`, 10 ms
+/// ticks), or `None` where that file does not exist.
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// Seconds per call of `f`, over at least `repeat` calls and at least 0.3 s. With `cpu`, the
+/// process CPU time (insensitive to waiting for a shared machine's cores; only meaningful
+/// single-threaded), else the wall time.
+fn seconds_per_call(repeat: usize, cpu: bool, mut f: impl FnMut()) -> f64 {
+    let start = Instant::now();
+    let clock = || {
+        let cpu_time = if cpu { process_cpu_seconds() } else { None };
+        cpu_time.unwrap_or_else(|| start.elapsed().as_secs_f64())
+    };
+    let t0 = clock();
+    let mut calls = 0;
+    while calls < repeat.max(1) || clock() - t0 < 0.3 {
+        f();
+        calls += 1;
+    }
+    (clock() - t0) / calls as f64
 }
 
 fn measure(folder: &str, queries: &[Query], args: &Args) -> Measured {
     let hits: Vec<bool> = queries.iter().map(|q| answer(q, args)).collect();
-    let single = median_seconds(args.repeat, || {
+    let single = seconds_per_call(args.repeat, true, || {
         std::hint::black_box(queries.iter().filter(|q| answer(q, args)).count());
     });
-    let parallel = median_seconds(args.repeat, || {
+    let parallel = seconds_per_call(args.repeat, false, || {
         std::hint::black_box(queries.par_iter().filter(|q| answer(q, args)).count());
     });
     let n = queries.len();
@@ -111,7 +146,7 @@ fn main() {
     }
     if !args.tsv {
         println!(
-            "options: {:?}, method: {:?}, threads: {}, median of {}",
+            "options: {:?}, method: {:?}, threads: {}, at least {} runs",
             args.options,
             args.method,
             rayon::current_num_threads(),

@@ -9,12 +9,22 @@
 //!    minimum separation).
 //! 2. [`inclusion`]: the exact range of the multilinear `F(t, u, v)` over a parameter box from
 //!    its 8 corners, widened by the numerical filter of [`filter`].
-//! 3. [`search`]: Tight-Inclusion's breadth-first bisection of `[0, 1]^3`, which returns the
-//!    earliest box that may hold a root, or proves that none exists.
+//! 3. [`search`]: bisection of `[0, 1]^3` down to a box that may hold a root and is small
+//!    enough, or until every box is excluded. The default visits boxes earliest `t` first;
+//!    Tight-Inclusion's breadth-first order is kept as [`SearchOrder::BreadthFirst`]. Both give
+//!    the same hit/miss answer when the iteration cap is not reached.
 //!
-//! [`scale`] makes the answer independent of the unit of the coordinates (cm or m).
+//! Guarantee: `hit == false` proves there is no contact (distance at most `min_separation`
+//! per axis) in `[0, t_max]`; `toi` is never later than the earliest contact. A hit may be a
+//! false positive only when the elements come within about `tolerance + min_separation` plus
+//! the filter, or when `max_iterations` cut the search short (`output_tolerance` says so).
 //!
-//! Distances (`min_separation`, `tolerance`) are absolute, in the units of the coordinates.
+//! Units: `min_separation` and `tolerance` are absolute distances, in the units of the
+//! coordinates (a tolerance of 1e-6 is 10 nm for a character in cm, 1 µm in m). The filter is
+//! tuned to coordinates of magnitude about 1; for other scales use
+//! [`vertex_face_ccd_scale_invariant`] / [`edge_edge_ccd_scale_invariant`] ([`scale`]),
+//! which scale the query by a power of two (exactly) so the answer no longer depends on the
+//! unit, only on the geometry and the absolute distances.
 
 use glam::DVec3;
 
