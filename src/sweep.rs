@@ -24,6 +24,7 @@ use glam::{DVec3, Vec3};
 use crate::ccd::broad::{SweptMesh, triangle_edges};
 use crate::deformer::EvaluationReport;
 use crate::error::{Error, Result};
+use crate::intersections::intersecting_face_pairs;
 use crate::settings::CollisionSettings;
 use crate::topology::Topology;
 use events::{SweepOutcome, SweepParams, SweepStats, Verdict, point_at, sweep};
@@ -61,9 +62,18 @@ pub struct ResolveTimings {
     pub event_ms: f64,
     /// Quality targets (delta-scale and tangential smoothing), sweeps excluded.
     pub quality_ms: f64,
+    /// Exact static checks (of the full result, the resolved result, the mush).
+    pub check_ms: f64,
     /// Everything, conversions included.
     pub total_ms: f64,
+    /// Vertices of the focus region the sweep ran on (0 when the full result was clean).
+    pub focus_vertex_count: usize,
+    /// Whether the focused result still had a new pair and the sweep ran everywhere.
+    pub widened: bool,
 }
+
+/// Rings of neighbours around new intersections that the focused sweep resolves.
+pub const FOCUS_RINGS: usize = 3;
 
 impl ResolveTimings {
     /// Adds the timings of one sweep.
@@ -86,6 +96,8 @@ pub struct CollisionResolver {
     rest: RestOverlaps,
     /// Per welded vertex: inside the region of interest (`None` = everywhere).
     roi: Option<Vec<bool>>,
+    /// The vertices the current sweep resolves around (`None` = everywhere).
+    focus: Option<Vec<bool>>,
     /// Per welded vertex: on a boundary edge (tangential smoothing leaves these alone).
     boundary: Vec<bool>,
     timings: ResolveTimings,
@@ -130,6 +142,7 @@ impl CollisionResolver {
             edges: triangle_edges(&topology.triangles),
             rest: RestOverlaps::new(topology),
             roi,
+            focus: None,
             boundary: boundary_vertices(topology),
             timings: ResolveTimings::default(),
             last_sweep: SweepStats::default(),
@@ -139,6 +152,11 @@ impl CollisionResolver {
     /// Resolves one evaluation. `mush` is the smoothed deformed mesh (welded ids),
     /// `positions` holds the full Delta Mush result on entry and the resolved positions on
     /// return. Fills the collision fields of `report`.
+    ///
+    /// A full Delta Mush result with no intersecting face pair beyond the rest mesh's (exact
+    /// static check) is returned as it is. Otherwise the sweep runs on the vertices within
+    /// [`FOCUS_RINGS`] rings of the new intersections; if its result still has a new pair
+    /// that the mush does not have, the sweep runs again on the whole region of interest.
     pub fn resolve(
         &mut self,
         topology: &Topology,
@@ -151,18 +169,59 @@ impl CollisionResolver {
         self.collisions.clear();
         let mush: Vec<DVec3> = mush.iter().map(|p| p.as_dvec3()).collect();
         let full: Vec<DVec3> = positions.iter().map(|p| p.as_dvec3()).collect();
+        let fresh = self.new_intersections(topology, &full);
+        report.event_count = 0;
+        report.frozen_vertex_count = 0;
+        report.candidate_pair_count = 0;
+        report.excluded_pair_count = 0;
+        report.mush_contact_count = 0;
+        self.last_sweep = SweepStats::default();
+        let mut scales = vec![1.0; mush.len()];
+        if !fresh.is_empty() {
+            let focus = self.region_around(topology, &fresh);
+            self.timings.focus_vertex_count = focus.iter().filter(|&&f| f).count();
+            let mut current =
+                self.resolve_within(topology, &mush, &full, Some(focus), &mut scales, report);
+            let left = self.new_intersections(topology, &current);
+            if !left.is_empty() && !self.mush_explains(topology, &mush, &left) {
+                self.timings.widened = true;
+                self.collisions.clear();
+                let roi = self.roi.clone();
+                current = self.resolve_within(topology, &mush, &full, roi, &mut scales, report);
+            }
+            for (out, p) in positions.iter_mut().zip(&current) {
+                *out = p.as_vec3();
+            }
+        }
+        for (out, &a) in self.delta_scales.iter_mut().zip(&scales) {
+            *out = a as f32;
+        }
+        report.min_delta_scale = self.delta_scales.iter().copied().fold(1.0, f32::min);
+        self.timings.total_ms = clock.elapsed().as_secs_f64() * 1e3;
+        report.collision_ms = self.timings.total_ms;
+    }
 
-        let main = self.run_sweep(topology, &mush, &full);
+    /// The sweep from the mush to the full result over the pairs touching `focus` (all with
+    /// `None`), then the quality passes; returns the positions, fills `scales` and `report`.
+    fn resolve_within(
+        &mut self,
+        topology: &Topology,
+        mush: &[DVec3],
+        full: &[DVec3],
+        focus: Option<Vec<bool>>,
+        scales: &mut [f64],
+        report: &mut EvaluationReport,
+    ) -> Vec<DVec3> {
+        self.focus = focus;
+        let main = self.run_sweep(topology, mush, full);
         // A vertex without a delta has nothing to scale: its stop time means nothing.
-        let mut scales: Vec<f64> = (0..mush.len())
-            .map(|v| {
-                if mush[v] == full[v] {
-                    1.0
-                } else {
-                    main.stop[v]
-                }
-            })
-            .collect();
+        for v in 0..mush.len() {
+            scales[v] = if mush[v] == full[v] {
+                1.0
+            } else {
+                main.stop[v]
+            };
+        }
         let mut current: Vec<DVec3> = (0..mush.len())
             .map(|v| point_at(mush[v], full[v], scales[v]))
             .collect();
@@ -173,20 +232,55 @@ impl CollisionResolver {
         report.mush_contact_count = main.stats.start_contact_count;
         self.last_sweep = main.stats;
         self.collisions.extend_from_slice(&main.events);
-
         if !main.events.is_empty() {
-            self.smooth_scales(topology, &mush, &full, &mut scales, &mut current);
-            self.smooth_tangentially(topology, &scales, &mut current);
+            self.smooth_scales(topology, mush, full, scales, &mut current);
+            self.smooth_tangentially(topology, scales, &mut current);
         }
-        for (out, p) in positions.iter_mut().zip(&current) {
-            *out = p.as_vec3();
+        current
+    }
+
+    /// Face pairs intersecting at `points` that do not intersect in the rest mesh.
+    fn new_intersections(&mut self, topology: &Topology, points: &[DVec3]) -> Vec<[u32; 2]> {
+        let clock = Instant::now();
+        let mut pairs = intersecting_face_pairs(topology, points);
+        pairs.retain(|p| !self.rest.contains(p));
+        self.timings.check_ms += clock.elapsed().as_secs_f64() * 1e3;
+        pairs
+    }
+
+    /// Whether every pair of `left` already intersects in the mush (which no delta scaling
+    /// can undo), so resolving everywhere would not remove it.
+    fn mush_explains(&mut self, topology: &Topology, mush: &[DVec3], left: &[[u32; 2]]) -> bool {
+        let in_mush = self.new_intersections(topology, mush);
+        left.iter().all(|p| in_mush.binary_search(p).is_ok())
+    }
+
+    /// Vertices within [`FOCUS_RINGS`] rings of the faces of `pairs`, inside the region of
+    /// interest.
+    fn region_around(&self, topology: &Topology, pairs: &[[u32; 2]]) -> Vec<bool> {
+        let mut region = vec![false; topology.vertex_count()];
+        for &f in pairs.iter().flatten() {
+            let f = f as usize;
+            let corners = topology.face_offsets[f] as usize..topology.face_offsets[f + 1] as usize;
+            for &v in &topology.face_vertices[corners] {
+                region[v as usize] = true;
+            }
         }
-        for (out, &a) in self.delta_scales.iter_mut().zip(&scales) {
-            *out = a as f32;
+        for _ in 0..FOCUS_RINGS {
+            let previous = region.clone();
+            for (v, inside) in region.iter_mut().enumerate() {
+                *inside |= topology
+                    .neighbors(v as u32)
+                    .iter()
+                    .any(|&n| previous[n as usize]);
+            }
         }
-        report.min_delta_scale = self.delta_scales.iter().copied().fold(1.0, f32::min);
-        self.timings.total_ms = clock.elapsed().as_secs_f64() * 1e3;
-        report.collision_ms = self.timings.total_ms;
+        if let Some(roi) = &self.roi {
+            for (inside, &r) in region.iter_mut().zip(roi) {
+                *inside &= r;
+            }
+        }
+        region
     }
 
     /// Per welded vertex delta scale a_i of the last evaluation (1 = full delta).
@@ -223,17 +317,15 @@ impl CollisionResolver {
             triangles: &topology.triangles,
             edges: &self.edges,
         };
-        let (rest, roi) = (&self.rest, self.roi.as_deref());
+        let rest = &self.rest;
         let verdict = |pair: &Pair| {
-            if roi.is_some_and(|r| !pair.vertices.iter().any(|&v| r[v as usize])) {
-                Verdict::Ignore
-            } else if rest.excludes(pair) {
+            if rest.excludes(pair) {
                 Verdict::Exclude
             } else {
                 Verdict::Keep
             }
         };
-        let outcome = sweep(&mesh, &self.params, &verdict);
+        let outcome = sweep(&mesh, &self.params, self.focus.as_deref(), &verdict);
         self.timings.add(&outcome.stats);
         outcome
     }
@@ -253,7 +345,7 @@ impl CollisionResolver {
         }
         let clock = Instant::now();
         let target_scales =
-            quality::smoothed_scales(topology, scales, iterations, self.roi.as_deref());
+            quality::smoothed_scales(topology, scales, iterations, self.focus.as_deref());
         let target: Vec<DVec3> = (0..mush.len())
             .map(|v| point_at(mush[v], full[v], target_scales[v]))
             .collect();
@@ -273,7 +365,7 @@ impl CollisionResolver {
             return;
         }
         let clock = Instant::now();
-        let mut affected = quality::affected_vertices(topology, scales, self.roi.as_deref());
+        let mut affected = quality::affected_vertices(topology, scales, self.focus.as_deref());
         for (a, &on_boundary) in affected.iter_mut().zip(&self.boundary) {
             *a &= !on_boundary;
         }

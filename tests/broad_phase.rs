@@ -6,8 +6,8 @@ mod ccd_mesh;
 use std::collections::HashMap;
 
 use deltamush::ccd::broad::{
-    Aabb, Candidates, SweptMesh, overlapping_triangle_pairs, shares_vertex, swept_candidates,
-    triangle_edges,
+    Aabb, Candidates, SweptMesh, focused_candidates, overlapping_triangle_pairs, shares_vertex,
+    swept_candidates, triangle_edges,
 };
 use glam::DVec3;
 
@@ -122,6 +122,31 @@ fn bvh_equals_brute_force_on_random_meshes() {
             );
         }
     }
+}
+
+#[test]
+fn focused_candidates_are_the_pairs_touching_the_focus() {
+    let (start, end, tris) = random_motion(4, 600, 1200);
+    let edges = triangle_edges(&tris);
+    let mesh = SweptMesh {
+        start: &start,
+        end: &end,
+        triangles: &tris,
+        edges: &edges,
+    };
+    let focus: Vec<bool> = (0..start.len())
+        .map(|v| v % 7 == 0 || (200..260).contains(&v))
+        .collect();
+    let mut fast = focused_candidates(&mesh, 0.02, false, &focus);
+    fast.sort();
+    let mut slow = brute_force(&mesh, 0.02, false);
+    let touches = |ids: &[u32]| ids.iter().any(|&v| focus[v as usize]);
+    slow.vertex_face
+        .retain(|&[v, t]| focus[v as usize] || touches(&tris[t as usize]));
+    slow.edge_edge
+        .retain(|&[a, b]| touches(&edges[a as usize]) || touches(&edges[b as usize]));
+    assert!(!slow.is_empty() && slow.len() < brute_force(&mesh, 0.02, false).len());
+    assert_eq!(fast, slow);
 }
 
 #[test]

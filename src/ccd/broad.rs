@@ -316,30 +316,71 @@ impl Candidates {
 /// too (they cannot come into contact during the motion unless they start in contact, which
 /// a static check finds), unless `keep_static` is set. Unordered.
 pub fn swept_candidates(mesh: &SweptMesh<'_>, margin: f64, keep_static: bool) -> Candidates {
+    let everywhere = vec![true; mesh.start.len()];
+    focused_candidates(mesh, margin, keep_static, &everywhere)
+}
+
+/// [`swept_candidates`] restricted to pairs with at least one vertex flagged in `focus`:
+/// only elements touching the focus query the hierarchies, so the cost follows the size of
+/// the focus region (the hierarchies are still built over every element).
+pub fn focused_candidates(
+    mesh: &SweptMesh<'_>,
+    margin: f64,
+    keep_static: bool,
+    focus: &[bool],
+) -> Candidates {
     let active = |ids: &[u32]| keep_static || ids.iter().any(|&v| mesh.moves(v));
+    let in_focus = |ids: &[u32]| ids.iter().any(|&v| focus[v as usize]);
     let triangle_boxes = mesh.triangle_boxes(margin);
     let edge_boxes = mesh.edge_boxes(margin);
     let (vertex_face, edge_edge) = rayon::join(
         || {
-            let tree = Bvh::build(&triangle_boxes);
-            collect_pairs(mesh.start.len(), |v, out| {
+            let (triangle_tree, vertex_tree) = rayon::join(
+                || Bvh::build(&triangle_boxes),
+                || Bvh::build(&mesh.vertex_boxes(margin)),
+            );
+            let mut pairs = collect_pairs(mesh.start.len(), |v, out| {
+                if !focus[v as usize] {
+                    return;
+                }
                 let vbox = mesh.swept_box(&[v], margin);
-                tree.query(&vbox, |t| {
+                triangle_tree.query(&vbox, |t| {
                     let tri = &mesh.triangles[t as usize];
                     if !tri.contains(&v) && active(&[v, tri[0], tri[1], tri[2]]) {
                         out.push([v, t]);
                     }
                 });
-            })
+            });
+            // Focus triangles against vertices outside the focus (the rest were found above).
+            pairs.extend(collect_pairs(mesh.triangles.len(), |t, out| {
+                let tri = &mesh.triangles[t as usize];
+                if !in_focus(tri) {
+                    return;
+                }
+                vertex_tree.query(&triangle_boxes[t as usize], |v| {
+                    if !focus[v as usize]
+                        && !tri.contains(&v)
+                        && active(&[v, tri[0], tri[1], tri[2]])
+                    {
+                        out.push([v, t]);
+                    }
+                });
+            }));
+            pairs
         },
         || {
             let tree = Bvh::build(&edge_boxes);
             collect_pairs(mesh.edges.len(), |a, out| {
                 let ea = mesh.edges[a as usize];
+                if !in_focus(&ea) {
+                    return;
+                }
                 tree.query(&edge_boxes[a as usize], |b| {
                     let eb = mesh.edges[b as usize];
-                    if b > a && !shares_vertex(&ea, &eb) && active(&[ea[0], ea[1], eb[0], eb[1]]) {
-                        out.push([a, b]);
+                    // Both in focus: report once (a < b); otherwise only from the focus side.
+                    let once = b > a || !in_focus(&eb);
+                    if once && !shares_vertex(&ea, &eb) && active(&[ea[0], ea[1], eb[0], eb[1]]) {
+                        out.push([a.min(b), a.max(b)]);
                     }
                 });
             })

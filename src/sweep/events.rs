@@ -152,15 +152,17 @@ impl Ord for Entry {
     }
 }
 
-/// Runs the sweep of `mesh` (start to end), asking `verdict` about every candidate.
+/// Runs the sweep of `mesh` (start to end) over the pairs with a vertex in `focus` (all
+/// without one), asking `verdict` about every candidate.
 pub fn sweep(
     mesh: &SweptMesh<'_>,
     params: &SweepParams,
+    focus: Option<&[bool]>,
     verdict: &(dyn Fn(&Pair) -> Verdict + Sync),
 ) -> SweepOutcome {
     let mut stats = SweepStats::default();
     let clock = Instant::now();
-    let pairs = candidate_pairs(mesh, params.min_separation);
+    let pairs = candidate_pairs(mesh, params.min_separation, focus);
     stats.candidate_count = pairs.len() as u64;
     stats.broad_ms = elapsed_ms(clock);
 

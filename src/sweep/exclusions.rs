@@ -69,6 +69,11 @@ impl RestOverlaps {
         self.face_pairs.len()
     }
 
+    /// Whether input faces `pair` (`[f, g]`, `f < g`) intersect in the rest mesh.
+    pub fn contains(&self, pair: &[u32; 2]) -> bool {
+        self.face_pairs.contains(pair)
+    }
+
     /// Whether the candidate lies between two faces that intersect in the rest mesh.
     pub fn excludes(&self, pair: &Pair) -> bool {
         if self.face_pairs.is_empty() || !pair.vertices.iter().all(|&v| self.touched[v as usize]) {

@@ -5,7 +5,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::ccd::broad::{SweptMesh, swept_candidates};
+use crate::ccd::broad::{SweptMesh, focused_candidates, swept_candidates};
 use crate::ccd::narrow::{CcdOptions, CcdResult, edge_edge_ccd, vertex_face_ccd};
 use crate::sweep::CollisionKind;
 
@@ -29,9 +29,12 @@ impl Pair {
 }
 
 /// All candidate pairs of the motion of `mesh`, boxes inflated by `margin`; pairs in which no
-/// vertex moves are left out.
-pub fn candidate_pairs(mesh: &SweptMesh<'_>, margin: f64) -> Vec<Pair> {
-    let found = swept_candidates(mesh, margin, false);
+/// vertex moves are left out, and with a `focus`, pairs without a vertex in it.
+pub fn candidate_pairs(mesh: &SweptMesh<'_>, margin: f64, focus: Option<&[bool]>) -> Vec<Pair> {
+    let found = match focus {
+        Some(focus) => focused_candidates(mesh, margin, false, focus),
+        None => swept_candidates(mesh, margin, false),
+    };
     let vertex_face = found.vertex_face.par_iter().map(|&[v, t]| {
         let [a, b, c] = mesh.triangles[t as usize];
         Pair {

@@ -1,0 +1,104 @@
+//! Per-frame time of the whole evaluation with collision resolution, split into skinning,
+//! smoothing (mush and deltas), static checks, broad phase, narrow phase and events, at the
+//! worst poses of MakeHuman (fists at t = 9 s, hug at t = 7 s), on 1 and 2 threads. Prints a
+//! markdown table of medians over `DM_BENCH_RUNS` runs (default 3).
+//!
+//! `cargo bench --bench sweep_frames` (`DM_BENCH_FILE=... DM_BENCH_TIMES=9,7` to change).
+//! Not criterion: one frame takes far longer than criterion's minimum sample count allows.
+
+#[path = "../tests/character_rig/mod.rs"]
+mod character_rig;
+
+use deltamush::deformer::EvaluationReport;
+use deltamush::settings::Settings;
+use deltamush::sweep::{CollisionResolver, ResolveTimings};
+use glam::Vec3;
+
+/// Median of `values`.
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+/// One run's figures: skinning, smoothing, resolution timings, whole evaluation, events.
+struct Run {
+    skinning: f64,
+    smoothing: f64,
+    timings: ResolveTimings,
+    whole: f64,
+    events: u64,
+}
+
+fn run_once(rig: &mut character_rig::Rig, resolver: &mut CollisionResolver, time: f64) -> Run {
+    let bones = rig.bones(0, time);
+    let mut out = vec![Vec3::ZERO; rig.character.mesh.positions.len()];
+    rig.plain.evaluate(&bones, &mut out).expect("evaluate");
+    let plain = *rig.plain.report();
+    let topology = rig.plain.topology().clone();
+    let mush = rig.plain.welded_mush().to_vec();
+    let mut positions = rig.plain.welded_positions().to_vec();
+    let mut report = EvaluationReport::default();
+    resolver.resolve(&topology, &mush, &mut positions, &mut report);
+    let whole = rig.evaluate_ours(&bones);
+    Run {
+        skinning: plain.skinning_ms,
+        smoothing: plain.smoothing_ms,
+        timings: *resolver.timings(),
+        whole,
+        events: report.event_count,
+    }
+}
+
+fn main() {
+    let file = std::env::var("DM_BENCH_FILE")
+        .unwrap_or_else(|_| "MakeHuman_female_game_engine_subdiv1.glb".into());
+    let times: Vec<f64> = std::env::var("DM_BENCH_TIMES")
+        .unwrap_or_else(|_| "9,7".into())
+        .split(',')
+        .map(|t| t.trim().parse().expect("a time"))
+        .collect();
+    let runs: usize = std::env::var("DM_BENCH_RUNS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(3);
+    println!("{file}, medians of {runs} runs, milliseconds");
+    println!(
+        "| t | threads | skinning | smoothing | checks | broad | narrow | events | quality | resolve total | whole evaluation | events | focus vertices | widened |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let settings = Settings {
+            thread_count: threads as u32,
+            ..Settings::default()
+        };
+        let mut rig = character_rig::rig(&file, &settings);
+        let mut resolver =
+            CollisionResolver::new(rig.plain.topology(), &settings.collisions).expect("resolver");
+        for &time in &times {
+            let results: Vec<Run> = (0..runs)
+                .map(|_| pool.install(|| run_once(&mut rig, &mut resolver, time)))
+                .collect();
+            let m = |f: &dyn Fn(&Run) -> f64| median(results.iter().map(f).collect());
+            let last = &results[results.len() - 1];
+            println!(
+                "| {time} | {threads} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {} | {} |",
+                m(&|r| r.skinning),
+                m(&|r| r.smoothing),
+                m(&|r| r.timings.check_ms),
+                m(&|r| r.timings.broad_ms),
+                m(&|r| r.timings.narrow_ms),
+                m(&|r| r.timings.event_ms),
+                m(&|r| r.timings.quality_ms),
+                m(&|r| r.timings.total_ms),
+                m(&|r| r.whole),
+                last.events,
+                last.timings.focus_vertex_count,
+                last.timings.widened
+            );
+        }
+    }
+}
