@@ -156,7 +156,9 @@ impl CollisionResolver {
     /// A full Delta Mush result with no intersecting face pair beyond the rest mesh's (exact
     /// static check) is returned as it is. Otherwise the sweep runs on the vertices within
     /// [`FOCUS_RINGS`] rings of the new intersections; if its result still has a new pair
-    /// that the mush does not have, the sweep runs again on the whole region of interest.
+    /// while the mush has none, the sweep runs again on the whole region of interest (which
+    /// then guarantees no new pair). When the mush itself has new pairs no delta scaling can
+    /// remove them, and the focused result is kept.
     pub fn resolve(
         &mut self,
         topology: &Topology,
@@ -183,7 +185,7 @@ impl CollisionResolver {
             let mut current =
                 self.resolve_within(topology, &mush, &full, Some(focus), &mut scales, report);
             let left = self.new_intersections(topology, &current);
-            if !left.is_empty() && !self.mush_explains(topology, &mush, &left) {
+            if !left.is_empty() && self.new_intersections(topology, &mush).is_empty() {
                 self.timings.widened = true;
                 self.collisions.clear();
                 let roi = self.roi.clone();
@@ -246,13 +248,6 @@ impl CollisionResolver {
         pairs.retain(|p| !self.rest.contains(p));
         self.timings.check_ms += clock.elapsed().as_secs_f64() * 1e3;
         pairs
-    }
-
-    /// Whether every pair of `left` already intersects in the mush (which no delta scaling
-    /// can undo), so resolving everywhere would not remove it.
-    fn mush_explains(&mut self, topology: &Topology, mush: &[DVec3], left: &[[u32; 2]]) -> bool {
-        let in_mush = self.new_intersections(topology, mush);
-        left.iter().all(|p| in_mush.binary_search(p).is_ok())
     }
 
     /// Vertices within [`FOCUS_RINGS`] rings of the faces of `pairs`, inside the region of

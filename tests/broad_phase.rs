@@ -9,7 +9,9 @@ use deltamush::ccd::broad::{
     Aabb, Candidates, SweptMesh, focused_candidates, overlapping_triangle_pairs, shares_vertex,
     swept_candidates, triangle_edges,
 };
+use deltamush::ccd::narrow::{CcdOptions, edge_edge_ccd, vertex_face_ccd};
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// A small deterministic generator (tests must not depend on a crate's RNG stream).
 struct Lcg(u64);
@@ -180,7 +182,8 @@ fn triangle_index(triangles: &[[u32; 3]]) -> HashMap<[u32; 3], u32> {
         .collect()
 }
 
-/// Every pair marked as colliding in the scene's `pairs_*.csv` is a broad-phase candidate.
+/// Every pair marked as colliding in the scene's `pairs_*.csv` is a broad-phase candidate,
+/// and the narrow phase reports it.
 #[test]
 fn every_colliding_simulation_pair_is_a_candidate() {
     for name in ccd_mesh::SCENES {
@@ -221,5 +224,29 @@ fn every_colliding_simulation_pair_is_a_candidate() {
             checked += 1;
         }
         assert!(checked > 4000, "{name}: {checked} marked pairs checked");
+        // ... and the narrow phase, on the queries built from the frames, reports each one.
+        let options = CcdOptions::default();
+        let corners = |q: &[u32; 4], frame: &[DVec3]| q.map(|v| frame[v as usize]);
+        let missed_vf = scene
+            .vertex_face
+            .par_iter()
+            .filter(|(q, hit)| {
+                *hit && !vertex_face_ccd(corners(q, &scene.start), corners(q, &scene.end), &options)
+                    .hit
+            })
+            .count();
+        let missed_ee = scene
+            .edge_edge
+            .par_iter()
+            .filter(|(q, hit)| {
+                *hit && !edge_edge_ccd(corners(q, &scene.start), corners(q, &scene.end), &options)
+                    .hit
+            })
+            .count();
+        assert_eq!(
+            (missed_vf, missed_ee),
+            (0, 0),
+            "{name}: colliding pairs the narrow phase missed"
+        );
     }
 }
