@@ -8,9 +8,7 @@
 mod ccd_mesh;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use deltamush::ccd::broad::{
-    SweptMesh, overlapping_triangle_pairs, swept_candidates, triangle_edges,
-};
+use deltamush::ccd::broad::{overlapping_triangle_pairs, swept_candidates, triangle_edges};
 
 fn broad_phase(c: &mut Criterion) {
     let mut group = c.benchmark_group("broad_phase");
@@ -18,12 +16,7 @@ fn broad_phase(c: &mut Criterion) {
     for name in ccd_mesh::SCENES {
         let scene = ccd_mesh::load_scene(name);
         let edges = triangle_edges(&scene.triangles);
-        let mesh = SweptMesh {
-            start: &scene.start,
-            end: &scene.end,
-            triangles: &scene.triangles,
-            edges: &edges,
-        };
+        let mesh = scene.swept(&edges);
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)

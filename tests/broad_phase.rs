@@ -182,6 +182,22 @@ fn triangle_index(triangles: &[[u32; 3]]) -> HashMap<[u32; 3], u32> {
         .collect()
 }
 
+/// The pairs marked colliding in `pairs` that `ccd` (with default options) does not report.
+fn missed_by_narrow_phase(
+    scene: &ccd_mesh::SceneFrames,
+    pairs: &[([u32; 4], bool)],
+    ccd: fn([DVec3; 4], [DVec3; 4], &CcdOptions) -> deltamush::ccd::narrow::CcdResult,
+) -> usize {
+    let options = CcdOptions::default();
+    let corners = |q: &[u32; 4], frame: &[DVec3]| q.map(|v| frame[v as usize]);
+    pairs
+        .par_iter()
+        .filter(|(q, hit)| {
+            *hit && !ccd(corners(q, &scene.start), corners(q, &scene.end), &options).hit
+        })
+        .count()
+}
+
 /// Every pair marked as colliding in the scene's `pairs_*.csv` is a broad-phase candidate,
 /// and the narrow phase reports it.
 #[test]
@@ -189,12 +205,7 @@ fn every_colliding_simulation_pair_is_a_candidate() {
     for name in ccd_mesh::SCENES {
         let scene = ccd_mesh::load_scene(name);
         let edges = triangle_edges(&scene.triangles);
-        let mesh = SweptMesh {
-            start: &scene.start,
-            end: &scene.end,
-            triangles: &scene.triangles,
-            edges: &edges,
-        };
+        let mesh = scene.swept(&edges);
         let mut found = swept_candidates(&mesh, 0.0, false);
         found.sort();
         let tri_of = triangle_index(&scene.triangles);
@@ -225,24 +236,8 @@ fn every_colliding_simulation_pair_is_a_candidate() {
         }
         assert!(checked > 4000, "{name}: {checked} marked pairs checked");
         // ... and the narrow phase, on the queries built from the frames, reports each one.
-        let options = CcdOptions::default();
-        let corners = |q: &[u32; 4], frame: &[DVec3]| q.map(|v| frame[v as usize]);
-        let missed_vf = scene
-            .vertex_face
-            .par_iter()
-            .filter(|(q, hit)| {
-                *hit && !vertex_face_ccd(corners(q, &scene.start), corners(q, &scene.end), &options)
-                    .hit
-            })
-            .count();
-        let missed_ee = scene
-            .edge_edge
-            .par_iter()
-            .filter(|(q, hit)| {
-                *hit && !edge_edge_ccd(corners(q, &scene.start), corners(q, &scene.end), &options)
-                    .hit
-            })
-            .count();
+        let missed_vf = missed_by_narrow_phase(&scene, &scene.vertex_face, vertex_face_ccd);
+        let missed_ee = missed_by_narrow_phase(&scene, &scene.edge_edge, edge_edge_ccd);
         assert_eq!(
             (missed_vf, missed_ee),
             (0, 0),

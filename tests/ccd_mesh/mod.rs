@@ -7,6 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
+use deltamush::ccd::broad::SweptMesh;
 use glam::DVec3;
 
 /// One simulation scene: the mesh at t = 0 and t = 1 and the marked pairs.
@@ -21,6 +22,18 @@ pub struct SceneFrames {
     pub vertex_face: Vec<([u32; 4], bool)>,
     /// `pairs_ee.csv`: `[ea0, ea1, eb0, eb1]` and the ground truth.
     pub edge_edge: Vec<([u32; 4], bool)>,
+}
+
+impl SceneFrames {
+    /// The motion from the first frame to the second, testing `edges` against each other.
+    pub fn swept<'a>(&'a self, edges: &'a [[u32; 2]]) -> SweptMesh<'a> {
+        SweptMesh {
+            start: &self.start,
+            end: &self.end,
+            triangles: &self.triangles,
+            edges,
+        }
+    }
 }
 
 /// The shared data folder (beside the crate root).
