@@ -470,3 +470,43 @@ fn plain_skinning_counts_match_the_data_sets_independent_baseline() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn normal_targets_follow_the_skinning_and_vanish_at_rest() {
+    let path = data_dir().join("assets/MakeHuman_female_game_engine.glb");
+    let dir = scratch("normals");
+    bake(
+        &path,
+        &dir,
+        &["--pose", "0,1", "--no-collisions", "--iterations", "0"],
+    );
+    let out = GltfSource::open(&dir.join("out.glb")).unwrap();
+    let primitive = out
+        .document
+        .meshes()
+        .next()
+        .unwrap()
+        .primitives()
+        .next()
+        .unwrap();
+    let reader = primitive.reader(|b| out.buffer_data(b));
+    let base: Vec<Vec3> = reader.read_normals().unwrap().map(Vec3::from).collect();
+    let targets: Vec<Vec<Vec3>> = reader
+        .read_morph_targets()
+        .map(|(_, n, _)| n.expect("NORMAL targets").map(Vec3::from).collect())
+        .collect();
+    let largest = |k: usize| targets[k].iter().map(|d| d.length()).fold(0.0, f32::max);
+    assert!(
+        largest(0) < 1e-4,
+        "the rest pose moves normals by {}",
+        largest(0)
+    );
+    assert!(
+        largest(1) > 0.5,
+        "the elbow flex should turn forearm normals"
+    );
+    for (n, d) in base.iter().zip(&targets[1]) {
+        assert!(((*n + *d).length() - 1.0).abs() < 1e-3);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -4,7 +4,8 @@
 //! target per frame (the frame's positions minus the stored ones, in the mesh node's local
 //! space) and a new animation drives the mesh weights one-hot, one key per frame, with LINEAR
 //! interpolation (frame k at its time has weight 1 on target k; in between two neighbouring
-//! frames blend linearly, which is what a vertex cache does). Morph targets apply *before*
+//! frames blend linearly, which is what a vertex cache does). Primitives with normals also
+//! get NORMAL targets: the stored normals carried by each vertex's skinning transform. Morph targets apply *before*
 //! skinning in glTF, so the baked nodes are unskinned (their `skin` and JOINTS/WEIGHTS are
 //! removed): the mesh then renders at its node's transform, which the targets already
 //! account for. The new animation also carries the input animation's node channels, so the
@@ -14,8 +15,8 @@
 
 use std::path::Path;
 
-use deltamush::gltf_import::{Character, GltfSource};
-use glam::Vec3;
+use deltamush::gltf_import::{Character, GltfSource, PrimitiveRange};
+use glam::{DMat3, DMat4, Mat4, Vec3};
 use serde_json::{Value, json};
 
 use crate::CliResult;
@@ -208,7 +209,59 @@ pub fn write_glb(mut bake: Bake<'_>) -> CliResult<Vec<u8>> {
     glb.to_vec().map_err(|e| format!("cannot encode GLB: {e}"))
 }
 
-/// One morph target per frame on every baked primitive; unskins the baked nodes.
+/// The stored normals of a baked primitive, if it has any.
+fn base_normals(source: &GltfSource, range: &PrimitiveRange) -> Option<Vec<Vec3>> {
+    let mesh = source.document.meshes().nth(range.mesh)?;
+    let primitive = mesh.primitives().nth(range.primitive)?;
+    let reader = primitive.reader(|b| source.buffer_data(b));
+    let normals: Vec<Vec3> = reader.read_normals()?.map(Vec3::from).collect();
+    (normals.len() == range.vertex_count).then_some(normals)
+}
+
+/// Normals carried by the skinning of one frame: each vertex's blended skinning matrix, then
+/// `to_node`, applied as an inverse transpose (Delta Mush changes of shape are not in them).
+fn skinned_normals(
+    character: &Character,
+    bones: &[Mat4],
+    to_node: DMat4,
+    range: &PrimitiveRange,
+    normals: &[Vec3],
+) -> Vec<Vec3> {
+    let mesh = &character.mesh;
+    let k = mesh.influences;
+    let linear = DMat3::from_mat4(to_node);
+    normals
+        .iter()
+        .enumerate()
+        .map(|(i, &n)| {
+            let v = range.first_vertex + i;
+            let influences = v * k..(v + 1) * k;
+            let total: f32 = mesh.weights[influences.clone()].iter().sum();
+            let mut blend = DMat3::ZERO;
+            for slot in influences {
+                let w = if total > 0.0 {
+                    mesh.weights[slot] / total
+                } else {
+                    f32::from(slot == v * k)
+                };
+                let j = mesh.joints[slot] as usize;
+                blend += DMat3::from_mat4((bones[j] * character.inverse_bind[j]).as_dmat4())
+                    * f64::from(w);
+            }
+            let normal = (linear * blend).inverse().transpose() * n.as_dvec3();
+            normal.normalize_or(n.as_dvec3()).as_vec3()
+        })
+        .collect()
+}
+
+/// Stages the accessors of one frame's target attribute; returns its bounds.
+fn push_deltas(data: &mut Vec<u8>, deltas: &[Vec3]) -> (Value, Value) {
+    data.extend(f32_bytes(deltas.iter().flat_map(|d| d.to_array())));
+    bounds(deltas)
+}
+
+/// One morph target per frame on every baked primitive (POSITION, and NORMAL when the
+/// primitive has normals); unskins the baked nodes.
 fn add_targets(builder: &mut Builder, bake: &Bake<'_>) {
     let character = bake.character;
     let worlds: Vec<_> = bake
@@ -219,51 +272,68 @@ fn add_targets(builder: &mut Builder, bake: &Bake<'_>) {
     for range in &character.mesh.primitives {
         let vertices = range.first_vertex..range.first_vertex + range.vertex_count;
         let base = &character.mesh.positions[vertices.clone()];
-        let mut data = Vec::with_capacity(bake.frames.len() * range.vertex_count * 12);
-        let mut targets = Vec::with_capacity(bake.frames.len());
-        let mut deltas = Vec::with_capacity(range.vertex_count);
+        let normals = base_normals(bake.source, range);
+        let mut data = Vec::with_capacity(bake.frames.len() * range.vertex_count * 24);
+        let mut bounds = Vec::with_capacity(bake.frames.len());
         for (frame, world) in bake.frames.iter().zip(&worlds) {
             let to_node = character.bind_to_node(world, range.node);
-            deltas.clear();
-            deltas.extend(
-                frame.positions[vertices.clone()]
-                    .iter()
-                    .zip(base)
-                    .map(|(x, b)| to_node.transform_point3(x.as_dvec3()).as_vec3() - *b),
-            );
-            targets.push(bounds(&deltas));
-            data.extend(f32_bytes(deltas.iter().flat_map(|d| d.to_array())));
+            let deltas: Vec<Vec3> = frame.positions[vertices.clone()]
+                .iter()
+                .zip(base)
+                .map(|(x, b)| to_node.transform_point3(x.as_dvec3()).as_vec3() - *b)
+                .collect();
+            let position_bounds = push_deltas(&mut data, &deltas);
+            let normal_bounds = normals.as_ref().map(|n| {
+                let bones = character.bone_matrices(world);
+                let moved = skinned_normals(character, &bones, to_node, range, n);
+                let deltas: Vec<Vec3> = moved.iter().zip(n).map(|(m, n)| *m - *n).collect();
+                push_deltas(&mut data, &deltas)
+            });
+            bounds.push((position_bounds, normal_bounds));
         }
         let view = builder.push_view(&data, Some(ARRAY_BUFFER));
-        let stride = range.vertex_count * 12;
-        let accessors: Vec<Value> = targets
-            .into_iter()
-            .enumerate()
-            .map(|(k, (min, max))| {
-                let a = builder.push_accessor(view, k * stride, range.vertex_count, "VEC3");
-                builder.json["accessors"][a]["min"] = min;
-                builder.json["accessors"][a]["max"] = max;
-                json!({"POSITION": a})
-            })
-            .collect();
-        let primitive = &mut builder.json["meshes"][range.mesh]["primitives"][range.primitive];
-        primitive["targets"] = Value::Array(accessors);
-        if let Some(attributes) = primitive["attributes"].as_object_mut() {
-            attributes
-                .retain(|name, _| !name.starts_with("JOINTS_") && !name.starts_with("WEIGHTS_"));
+        let block = range.vertex_count * 12;
+        let mut offset = 0;
+        let mut targets = Vec::with_capacity(bounds.len());
+        for (position_bounds, normal_bounds) in bounds {
+            let mut target = json!({});
+            for (name, b) in [
+                ("POSITION", Some(position_bounds)),
+                ("NORMAL", normal_bounds),
+            ] {
+                let Some((min, max)) = b else { continue };
+                let a = builder.push_accessor(view, offset, range.vertex_count, "VEC3");
+                offset += block;
+                if name == "POSITION" {
+                    builder.json["accessors"][a]["min"] = min;
+                    builder.json["accessors"][a]["max"] = max;
+                }
+                target[name] = json!(a);
+            }
+            targets.push(target);
         }
-        let mesh = &mut builder.json["meshes"][range.mesh];
-        mesh["weights"] = json!(vec![0.0; bake.frames.len()]);
-        let names: Vec<String> = (0..bake.frames.len())
-            .map(|k| format!("frame_{k:04}"))
-            .collect();
-        if !mesh["extras"].is_object() {
-            mesh["extras"] = json!({});
-        }
-        mesh["extras"]["targetNames"] = json!(names);
-        builder.json["nodes"][range.node]
-            .as_object_mut()
-            .map(|node| node.remove("skin"));
+        unskin(&mut builder.json, range, targets);
+    }
+}
+
+/// Sets the targets of a baked primitive, drops its JOINTS/WEIGHTS, names the targets and
+/// removes the skin from its node.
+fn unskin(json: &mut Value, range: &PrimitiveRange, targets: Vec<Value>) {
+    let frames = targets.len();
+    let primitive = &mut json["meshes"][range.mesh]["primitives"][range.primitive];
+    primitive["targets"] = Value::Array(targets);
+    if let Some(attributes) = primitive["attributes"].as_object_mut() {
+        attributes.retain(|name, _| !name.starts_with("JOINTS_") && !name.starts_with("WEIGHTS_"));
+    }
+    let mesh = &mut json["meshes"][range.mesh];
+    mesh["weights"] = json!(vec![0.0; frames]);
+    let names: Vec<String> = (0..frames).map(|k| format!("frame_{k:04}")).collect();
+    if !mesh["extras"].is_object() {
+        mesh["extras"] = json!({});
+    }
+    mesh["extras"]["targetNames"] = json!(names);
+    if let Some(node) = json["nodes"][range.node].as_object_mut() {
+        node.remove("skin");
     }
 }
 
