@@ -7,7 +7,7 @@ use clap::{Args, Parser, Subcommand};
 /// Delta Mush for skinned glTF characters, with self-intersections resolved by continuous
 /// collision detection.
 #[derive(Parser, Debug)]
-#[command(name = "deltamush", version, about)]
+#[command(name = "deltamush", version)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -83,8 +83,9 @@ pub struct DemoArgs {
     /// Where to write the results.
     #[arg(long, default_value = "out")]
     pub out_dir: PathBuf,
-    /// Frames per second (the poses sit on whole seconds).
-    #[arg(long, default_value_t = 4.0)]
+    /// Frames per second. The bundled animation has one key per second (a pose on every odd
+    /// second, the rest pose on every even one), so 1 fps bakes every key.
+    #[arg(long, default_value_t = 1.0)]
     pub fps: f64,
     /// Deformer settings.
     #[command(flatten)]

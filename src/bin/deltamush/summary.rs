@@ -24,12 +24,43 @@ fn row(label: &str, counts: impl Iterator<Item = usize> + Clone, rest: usize) ->
     format!("  {label:<12} {total:>12} {worst:>12} {above_rest:>18}")
 }
 
-/// The summary table of `frames` (rest intersections `rest`) as lines of text.
-pub fn table(frames: &[Frame], rest: usize) -> String {
+/// Bakes with at most this many frames get a row per frame.
+const FRAME_ROWS: usize = 20;
+
+/// One row per frame: time, pairs per stage, new pairs, events, deformer time.
+fn frame_rows(frames: &[Frame]) -> Vec<String> {
     let mut lines = vec![format!(
+        "  {:>8} {:>9} {:>10} {:>7} {:>9} {:>7} {:>9}",
+        "time s", "skinning", "delta mush", "result", "new pairs", "events", "ms"
+    )];
+    for f in frames {
+        let c = f.counts;
+        lines.push(format!(
+            "  {:>8.3} {:>9} {:>10} {:>7} {:>9} {:>7} {:>9.1}",
+            f.time,
+            c.skinning,
+            c.delta_mush,
+            c.result,
+            c.result_new,
+            f.report.event_count,
+            f.milliseconds
+        ));
+    }
+    lines
+}
+
+/// The summary of `frames` (rest intersections `rest`) as lines of text: a row per frame for
+/// short bakes, then totals per stage.
+pub fn table(frames: &[Frame], rest: usize) -> String {
+    let mut lines = if frames.len() <= FRAME_ROWS {
+        frame_rows(frames)
+    } else {
+        Vec::new()
+    };
+    lines.push(format!(
         "  {:<12} {:>12} {:>12} {:>18}",
         "stage", "pairs (sum)", "worst frame", "frames above rest"
-    )];
+    ));
     let counts = || frames.iter().map(|f| f.counts);
     lines.push(row("skinning", counts().map(|c| c.skinning), rest));
     lines.push(row("delta mush", counts().map(|c| c.delta_mush), rest));
@@ -40,7 +71,7 @@ pub fn table(frames: &[Frame], rest: usize) -> String {
     let median_ms = median(&mut ms);
     let new: usize = frames.iter().map(|f| f.counts.result_new).sum();
     lines.push(format!(
-        "  {} frames; rest pose has {rest} intersecting pairs; result pairs not in the rest pose: {new} (sum)",
+        "  {} frames; the rest pose has {rest} intersecting pairs; result pairs not in it: {new} (sum over frames)",
         frames.len()
     ));
     lines.push(format!(
