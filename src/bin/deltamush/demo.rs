@@ -24,5 +24,10 @@ pub fn run(args: &DemoArgs) -> CliResult<()> {
             obj_dir: Some(dir.join("obj")),
             report: Some(dir.join("report.json")),
         },
-    })
+    })?;
+    println!(
+        "  play it: open {} in Blender or https://threejs.org/editor and run the animation \"stress_poses (deltamush)\"",
+        dir.join("MakeHuman_deltamush.glb").display()
+    );
+    Ok(())
 }
