@@ -5,6 +5,7 @@ message is printed and no output is left behind), 2 on bad arguments (argparse).
 """
 
 import argparse
+import os
 import sys
 import time
 
@@ -103,4 +104,6 @@ def main(argv=None):
     except AdapterError as error:
         print(f"deltamush_usd: error: {error}", file=sys.stderr)
         return 1
+    except BrokenPipeError:  # the summary piped into `head`: the bake itself is done
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 (silences the flush at exit)
     return 0
