@@ -35,7 +35,7 @@ fn run_once(rig: &mut character_rig::Rig, resolver: &mut CollisionResolver, time
     rig.plain.evaluate(&bones, &mut out).expect("evaluate");
     let plain = *rig.plain.report();
     let topology = rig.plain.topology().clone();
-    let mush = rig.plain.welded_mush().to_vec();
+    let mush: Vec<Vec3> = rig.plain.welded_mush().iter().map(|&p| p.into()).collect();
     let mut positions = rig.plain.welded_positions().to_vec();
     let mut report = EvaluationReport::default();
     resolver.resolve(&topology, &mush, &mut positions, &mut report);

@@ -1,23 +1,26 @@
-//! Evaluation allocates nothing once warmed up: a counting global allocator watches the heap
-//! while a bound deformer evaluates poses, with one thread and with two.
+//! Evaluation allocates nothing once warmed up. A counting global allocator tallies the
+//! allocations of every thread (rayon's workers included) while bound deformers evaluate,
+//! for each smoothing weight, skinning method and thread count.
 //!
-//! This file holds a single test so no other test allocates in the same process meanwhile.
+//! This file holds a single test, so no other test allocates in this process meanwhile.
+
+mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use common::{Tube, bend};
 use deltamush::Deformer;
-use deltamush::settings::Settings;
-use deltamush::skinning::Skin;
-use deltamush::topology::FaceList;
-use glam::{Mat4, Quat, Vec3};
+use deltamush::settings::{Settings, SkinningMethod, SmoothingWeights};
+use glam::Vec3;
 
-/// Counts every allocation and reallocation made by any thread.
+/// Counts every allocation and reallocation, from any thread.
 struct CountingAllocator;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
-// SAFETY: forwards every call to the system allocator unchanged; only counts them.
+// SAFETY: forwards every call to the system allocator unchanged; it only counts them (an
+// atomic add neither allocates nor panics).
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
@@ -26,13 +29,13 @@ unsafe impl GlobalAlloc for CountingAllocator {
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
+        // SAFETY: `ptr` came from `System` with `layout`.
         unsafe { System.dealloc(ptr, layout) }
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
+        // SAFETY: `ptr` came from `System` with `layout`.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -40,85 +43,61 @@ unsafe impl GlobalAlloc for CountingAllocator {
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
 
-/// A closed-ring tube of quads along z, two bones with a blend across z = 1.
-fn tube(rings: usize, segments: usize) -> (Vec<Vec3>, Vec<u32>, Vec<u32>, Skin) {
-    let mut positions = Vec::new();
-    let (mut indices, mut weights) = (Vec::new(), Vec::new());
-    for r in 0..rings {
-        let z = 2.0 * r as f32 / (rings - 1) as f32;
-        for s in 0..segments {
-            let a = std::f32::consts::TAU * s as f32 / segments as f32;
-            positions.push(Vec3::new(0.3 * a.cos(), 0.3 * a.sin(), z));
-            let w = ((z - 0.75) / 0.5).clamp(0.0, 1.0);
-            indices.extend([0, 1]);
-            weights.extend([1.0 - w, w]);
-        }
-    }
-    let mut faces = Vec::new();
-    for r in 0..rings - 1 {
-        for s in 0..segments {
-            let s1 = (s + 1) % segments;
-            let v = |r: usize, s: usize| (r * segments + s) as u32;
-            faces.extend([v(r, s), v(r, s1), v(r + 1, s1), v(r + 1, s)]);
-        }
-    }
-    let sizes = vec![4; faces.len() / 4];
-    let skin = Skin::new(positions.len(), 2, None, 2, indices, weights).unwrap();
-    (positions, sizes, faces, skin)
+/// Allocations made by any thread while `f` runs.
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    f();
+    ALLOCATIONS.load(Ordering::SeqCst) - before
 }
 
-fn bend(angle: f32) -> [Mat4; 2] {
-    let joint = Vec3::new(0.0, 0.0, 1.0);
-    let rotate = Mat4::from_translation(joint)
-        * Mat4::from_quat(Quat::from_rotation_x(angle))
-        * Mat4::from_translation(-joint);
-    [Mat4::IDENTITY, rotate]
-}
-
-/// The fewest allocations seen in any of three windows of ten evaluations each.
-fn fewest_allocations_per_window(deformer: &mut Deformer, out: &mut [Vec3]) -> usize {
+/// The fewest allocations in any of three windows of five rounds of evaluate,
+/// evaluate_points and skin_only (the minimum filters out a stray allocation by the test
+/// harness's own threads; an allocation inside evaluation shows up in every window).
+fn fewest_allocations(deformer: &mut Deformer, skinning: SkinningMethod, n: usize) -> usize {
+    let (mut out, mut skinned) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+    // Warm up: the first evaluations may size lazily grown buffers.
+    deformer.evaluate(&bend(0.3), &mut out).unwrap();
+    deformer
+        .skin_only(skinning, &bend(0.5), &mut skinned)
+        .unwrap();
+    deformer.evaluate_points(&skinned, &mut out).unwrap();
     (0..3)
         .map(|window| {
-            let before = ALLOCATIONS.load(Ordering::SeqCst);
-            for frame in 0..10 {
-                let angle = 0.1 * (window * 10 + frame) as f32;
-                deformer.evaluate(&bend(angle), out).unwrap();
-            }
-            ALLOCATIONS.load(Ordering::SeqCst) - before
+            allocations_during(|| {
+                for k in 0..5 {
+                    let angle = 0.1 * (5 * window + k) as f32;
+                    deformer.evaluate(&bend(angle), &mut out).unwrap();
+                    deformer.evaluate_points(&skinned, &mut out).unwrap();
+                    deformer
+                        .skin_only(skinning, &bend(0.2), &mut skinned)
+                        .unwrap();
+                }
+            })
         })
         .min()
         .unwrap()
 }
 
 #[test]
-fn evaluate_allocates_nothing_once_warmed_up() {
-    let (positions, sizes, faces, skin) = tube(60, 40);
+fn warm_evaluation_allocates_nothing() {
+    // The counter sees allocations.
+    assert!(allocations_during(|| drop(std::hint::black_box(vec![0u8; 64]))) > 0);
+    let tube = Tube::new(60, 40, 0.3, 0.2);
     for thread_count in [1, 2] {
-        let mut deformer = Deformer::new(
-            &positions,
-            FaceList {
-                sizes: Some(&sizes),
-                indices: &faces,
-            },
-            1e-6,
-        )
-        .unwrap();
-        deformer.set_skin(skin.clone()).unwrap();
-        let mut settings = Settings::default();
-        settings.collisions.enabled = false;
-        settings.thread_count = thread_count;
-        deformer.bind(&settings).unwrap();
-        let mut out = vec![Vec3::ZERO; positions.len()];
-        // Warm up: the first evaluations may size lazily grown buffers.
-        for frame in 0..3 {
-            deformer
-                .evaluate(&bend(0.2 * frame as f32), &mut out)
-                .unwrap();
+        for weights in [SmoothingWeights::Uniform, SmoothingWeights::Cotangent] {
+            for skinning in [SkinningMethod::LinearBlend, SkinningMethod::DualQuaternion] {
+                let mut settings = Settings::default();
+                settings.collisions.enabled = false;
+                settings.thread_count = thread_count;
+                settings.smoothing.weights = weights;
+                settings.skinning = skinning;
+                let mut deformer = tube.deformer(&settings);
+                let count = fewest_allocations(&mut deformer, skinning, tube.positions.len());
+                assert_eq!(
+                    count, 0,
+                    "{count} allocations: {weights:?} {skinning:?} {thread_count} thread(s)"
+                );
+            }
         }
-        let allocations = fewest_allocations_per_window(&mut deformer, &mut out);
-        assert_eq!(
-            allocations, 0,
-            "{allocations} allocations in 10 evaluations with {thread_count} thread(s)"
-        );
     }
 }

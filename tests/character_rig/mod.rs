@@ -204,7 +204,9 @@ impl Rig {
             .expect("evaluate");
         let plain = self.plain.welded_positions().to_vec();
         figures.delta_mush = count(&plain).len();
-        let mush = count(self.plain.welded_mush());
+        let mush_points: Vec<glam::Vec3> =
+            self.plain.welded_mush().iter().map(|&p| p.into()).collect();
+        let mush = count(&mush_points);
         figures.mush = mush.len();
         figures.mush_new = new_pairs(&mush, &self.rest_pairs);
 
