@@ -84,24 +84,28 @@ fn bake(input: &Path, dir: &Path, extra: &[&str]) -> (Value, Vec<Vec<Vec3>>) {
     (report, objs)
 }
 
-/// The library's own result at `time`: a deformer bound with the default settings.
+/// The library's own result at `time`: a deformer bound with the default settings, with
+/// collisions resolved or not.
 fn library_frame(
     character: &Character,
     animation: Option<usize>,
     time: f64,
-) -> (Vec<Vec3>, Topology) {
+    collisions: bool,
+) -> (Vec<Vec3>, Topology, Deformer) {
     let faces = FaceList {
         sizes: None,
         indices: &character.mesh.triangles,
     };
     let mut deformer = Deformer::new(&character.mesh.positions, faces, 1e-6).unwrap();
     deformer.set_skin(character.to_skin().unwrap()).unwrap();
-    deformer.bind(&Settings::default()).unwrap();
+    let mut settings = Settings::default();
+    settings.collisions.enabled = collisions;
+    deformer.bind(&settings).unwrap();
     let mut out = vec![Vec3::ZERO; character.mesh.positions.len()];
     deformer
         .evaluate(&character.bone_matrices_at(animation, time), &mut out)
         .unwrap();
-    (out, deformer.topology().clone())
+    (out, deformer.topology().clone(), deformer)
 }
 
 fn welded(topology: &Topology, positions: &[Vec3]) -> Vec<Vec3> {
@@ -226,7 +230,7 @@ fn obj_frames_and_report_counts_agree_with_the_library() {
             assert!(frame.get(key).is_some(), "frame lacks {key}");
         }
         let time = frame["time"].as_f64().unwrap();
-        let (library, topology) = library_frame(&character, Some(0), time);
+        let (library, topology, _) = library_frame(&character, Some(0), time, true);
         let error = gltf_support::max_distance(obj, &library) / character.rest_diagonal();
         assert!(
             error < 1e-6,
@@ -239,9 +243,25 @@ fn obj_frames_and_report_counts_agree_with_the_library() {
             counted,
             "t={time}"
         );
-        for key in ["skinning", "delta_mush", "result"] {
-            assert!(reported[key].is_u64(), "intersections lack {key}");
-        }
+        let count = |positions: &[Vec3]| {
+            find_self_intersections(&topology, &welded(&topology, positions)).len()
+        };
+        let (mush, _, mut plain) = library_frame(&character, Some(0), time, false);
+        assert_eq!(
+            reported["delta_mush"].as_u64().unwrap() as usize,
+            count(&mush),
+            "t={time}"
+        );
+        let mut skinned = vec![Vec3::ZERO; mush.len()];
+        let bones = character.bone_matrices_at(Some(0), time);
+        plain
+            .skin_only(Default::default(), &bones, &mut skinned)
+            .unwrap();
+        assert_eq!(
+            reported["skinning"].as_u64().unwrap() as usize,
+            count(&skinned),
+            "t={time}"
+        );
     }
     let rest = Topology::build(
         &character.mesh.positions,

@@ -24,6 +24,8 @@ pub struct StageCounts {
     pub result: usize,
     /// Pairs of the output that are not already intersecting in the rest mesh.
     pub result_new: usize,
+    /// Pairs of the Delta Mush that are not already intersecting in the rest mesh.
+    pub delta_mush_new: usize,
 }
 
 /// One evaluated frame.
@@ -137,21 +139,23 @@ impl Stages {
         let topology = self.result.topology();
         let skinning = intersecting_pairs(topology, &skinned).len();
         let result_pairs = intersecting_pairs(topology, &positions);
-        let delta_mush = match &mut self.mush {
+        let mush_pairs = match &mut self.mush {
             Some(mush) => {
                 let mut mushed = vec![Vec3::ZERO; n];
                 mush.evaluate(bones, &mut mushed)?;
-                intersecting_pairs(topology, &mushed).len()
+                Some(intersecting_pairs(topology, &mushed))
             }
-            None => result_pairs.len(),
+            None => None,
         };
+        let mush_pairs = mush_pairs.as_deref().unwrap_or(&result_pairs);
         Ok(Frame {
             time,
             counts: StageCounts {
                 skinning,
-                delta_mush,
+                delta_mush: mush_pairs.len(),
                 result: result_pairs.len(),
                 result_new: count_new(&result_pairs, &self.rest_pairs),
+                delta_mush_new: count_new(mush_pairs, &self.rest_pairs),
             },
             positions,
             report: *self.result.report(),

@@ -16,6 +16,8 @@ pub struct Intersections {
     pub result: usize,
     /// Output pairs not already intersecting in the rest mesh.
     pub result_new: usize,
+    /// Delta Mush pairs not already intersecting in the rest mesh.
+    pub delta_mush_new: usize,
 }
 
 /// One frame of the report.
@@ -57,6 +59,7 @@ impl From<&Frame> for FrameReport {
                 delta_mush: frame.counts.delta_mush,
                 result: frame.counts.result,
                 result_new: frame.counts.result_new,
+                delta_mush_new: frame.counts.delta_mush_new,
             },
             events: r.event_count,
             milliseconds: frame.milliseconds,
