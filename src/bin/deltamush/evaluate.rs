@@ -26,6 +26,9 @@ pub struct StageCounts {
     pub result_new: usize,
     /// Pairs of the Delta Mush that are not already intersecting in the rest mesh.
     pub delta_mush_new: usize,
+    /// Output pairs in neither the rest mesh nor the Delta Mush: intersections the collision
+    /// resolution's motion would have created (0 when it keeps its invariant).
+    pub result_beyond_mush: usize,
 }
 
 /// One evaluated frame.
@@ -156,6 +159,11 @@ impl Stages {
                 result: result_pairs.len(),
                 result_new: count_new(&result_pairs, &self.rest_pairs),
                 delta_mush_new: count_new(mush_pairs, &self.rest_pairs),
+                result_beyond_mush: result_pairs
+                    .iter()
+                    .filter(|p| self.rest_pairs.binary_search(p).is_err())
+                    .filter(|p| mush_pairs.binary_search(p).is_err())
+                    .count(),
             },
             positions,
             report: *self.result.report(),

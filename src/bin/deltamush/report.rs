@@ -18,6 +18,8 @@ pub struct Intersections {
     pub result_new: usize,
     /// Delta Mush pairs not already intersecting in the rest mesh.
     pub delta_mush_new: usize,
+    /// Output pairs in neither the rest mesh nor the Delta Mush.
+    pub result_beyond_mush: usize,
 }
 
 /// One frame of the report.
@@ -60,6 +62,7 @@ impl From<&Frame> for FrameReport {
                 result: frame.counts.result,
                 result_new: frame.counts.result_new,
                 delta_mush_new: frame.counts.delta_mush_new,
+                result_beyond_mush: frame.counts.result_beyond_mush,
             },
             events: r.event_count,
             milliseconds: frame.milliseconds,
