@@ -26,8 +26,10 @@ pub struct StageCounts {
     pub result_new: usize,
     /// Pairs of the Delta Mush that are not already intersecting in the rest mesh.
     pub delta_mush_new: usize,
-    /// Output pairs in neither the rest mesh nor the Delta Mush: intersections the collision
-    /// resolution's motion would have created (0 when it keeps its invariant).
+    /// The smoothed skinned mesh (the "mush", where collision resolution starts).
+    pub mush: usize,
+    /// Output pairs in neither the rest mesh nor the mush: intersections that collision
+    /// resolution's motion created (0 when it keeps its invariant).
     pub result_beyond_mush: usize,
 }
 
@@ -140,6 +142,13 @@ impl Stages {
         self.result.evaluate(bones, &mut positions)?;
         let milliseconds = start.elapsed().as_secs_f64() * 1e3;
         let topology = self.result.topology();
+        let smoothed: Vec<Vec3> = self
+            .result
+            .welded_mush()
+            .iter()
+            .map(|&p| p.into())
+            .collect();
+        let start_pairs = find_self_intersections(topology, &smoothed);
         let skinning = intersecting_pairs(topology, &skinned).len();
         let result_pairs = intersecting_pairs(topology, &positions);
         let mush_pairs = match &mut self.mush {
@@ -159,10 +168,11 @@ impl Stages {
                 result: result_pairs.len(),
                 result_new: count_new(&result_pairs, &self.rest_pairs),
                 delta_mush_new: count_new(mush_pairs, &self.rest_pairs),
+                mush: start_pairs.len(),
                 result_beyond_mush: result_pairs
                     .iter()
                     .filter(|p| self.rest_pairs.binary_search(p).is_err())
-                    .filter(|p| mush_pairs.binary_search(p).is_err())
+                    .filter(|p| start_pairs.binary_search(p).is_err())
                     .count(),
             },
             positions,

@@ -18,7 +18,9 @@ pub struct Intersections {
     pub result_new: usize,
     /// Delta Mush pairs not already intersecting in the rest mesh.
     pub delta_mush_new: usize,
-    /// Output pairs in neither the rest mesh nor the Delta Mush.
+    /// The smoothed skinned mesh, where collision resolution starts.
+    pub mush: usize,
+    /// Output pairs in neither the rest mesh nor the mush (made by the resolution's motion).
     pub result_beyond_mush: usize,
 }
 
@@ -62,6 +64,7 @@ impl From<&Frame> for FrameReport {
                 result: frame.counts.result,
                 result_new: frame.counts.result_new,
                 delta_mush_new: frame.counts.delta_mush_new,
+                mush: frame.counts.mush,
                 result_beyond_mush: frame.counts.result_beyond_mush,
             },
             events: r.event_count,

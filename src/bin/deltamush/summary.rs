@@ -30,18 +30,20 @@ const FRAME_ROWS: usize = 20;
 /// One row per frame: time, pairs per stage, new pairs, events, deformer time.
 fn frame_rows(frames: &[Frame]) -> Vec<String> {
     let mut lines = vec![format!(
-        "  {:>8} {:>9} {:>10} {:>7} {:>9} {:>7} {:>9}",
-        "time s", "skinning", "delta mush", "result", "new pairs", "events", "ms"
+        "  {:>7} {:>8} {:>6} {:>10} {:>6} {:>5} {:>6} {:>6} {:>7}",
+        "time s", "skinning", "mush", "delta mush", "result", "new", "beyond", "events", "ms"
     )];
     for f in frames {
         let c = f.counts;
         lines.push(format!(
-            "  {:>8.3} {:>9} {:>10} {:>7} {:>9} {:>7} {:>9.1}",
+            "  {:>7.3} {:>8} {:>6} {:>10} {:>6} {:>5} {:>6} {:>6} {:>7.1}",
             f.time,
             c.skinning,
+            c.mush,
             c.delta_mush,
             c.result,
             c.result_new,
+            c.result_beyond_mush,
             f.report.event_count,
             f.milliseconds
         ));
@@ -63,6 +65,7 @@ pub fn table(frames: &[Frame], rest: usize) -> String {
     ));
     let counts = || frames.iter().map(|f| f.counts);
     lines.push(row("skinning", counts().map(|c| c.skinning), rest));
+    lines.push(row("mush", counts().map(|c| c.mush), rest));
     lines.push(row("delta mush", counts().map(|c| c.delta_mush), rest));
     lines.push(row("result", counts().map(|c| c.result), rest));
     let events: u64 = frames.iter().map(|f| f.report.event_count).sum();
@@ -70,8 +73,9 @@ pub fn table(frames: &[Frame], rest: usize) -> String {
     let max_ms = ms.iter().copied().fold(0.0, f64::max);
     let median_ms = median(&mut ms);
     let new: usize = frames.iter().map(|f| f.counts.result_new).sum();
+    let beyond: usize = frames.iter().map(|f| f.counts.result_beyond_mush).sum();
     lines.push(format!(
-        "  {} frames; the rest pose has {rest} intersecting pairs; result pairs not in it: {new} (sum over frames)",
+        "  {} frames; the rest pose has {rest} intersecting pairs; result pairs not in it: {new}, in neither it nor the mush: {beyond} (sums over frames)",
         frames.len()
     ));
     lines.push(format!(
