@@ -6,6 +6,7 @@
 //! - Swapping the two edges, reversing an edge, permuting the triangle's vertices, and
 //!   reversing time (start and end swapped, t -> 1 - t).
 //! - The scale-invariant entry points give bit-identical answers on 2^k-scaled queries.
+//! - Random exact crossings at t = 1/2 (dyadic coordinates) are hit with `toi <= 1/2`.
 //!
 //! All handcrafted queries and every 16th simulation query are used, with an iteration cap
 //! of 10^4: the cap can only turn an answer into a hit, so it cannot hide a false negative.
@@ -231,5 +232,60 @@ fn a_hit_of_a_scaled_query_keeps_its_time_of_impact_range() {
             r.hit && r.toi <= 0.5 && r.toi > 0.5 - 1e-5,
             "scale {s}: {r:?}"
         );
+    }
+}
+
+mod random_crossings {
+    //! Random crossings whose contact time is exactly 1/2: dyadic coordinates make every
+    //! construction below exact, so the ground truth is known without rounding.
+
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A dyadic point with coordinates k / 64 in [-2, 2].
+    fn point() -> impl Strategy<Value = DVec3> {
+        [-128_i32..=128, -128..=128, -128..=128]
+            .prop_map(|[x, y, z]| DVec3::new(x as f64, y as f64, z as f64) / 64.0)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// The point passes through `a f0 + b f1 + c f2` at t = 1/2 while the whole scene
+        /// also drifts with velocity `w`.
+        #[test]
+        fn point_through_triangle_is_hit_no_later_than_one_half(
+            f in [point(), point(), point()],
+            d in point(),
+            w in point(),
+            i in 0_u32..=8,
+            j in 0_u32..=8,
+        ) {
+            let (a, b) = (f64::from(i) / 8.0, f64::from(j.min(8 - i)) / 8.0);
+            let q = f[0] * a + f[1] * b + f[2] * (1.0 - a - b);
+            let start = [q - d, f[0], f[1], f[2]];
+            let end = [q + d + w, f[0] + w, f[1] + w, f[2] + w];
+            let r = vertex_face_ccd(start, end, &CcdOptions::default());
+            prop_assert!(r.hit && r.toi <= 0.5, "{r:?}");
+        }
+
+        /// Edge b sweeps through the point at parameter s of edge a at t = 1/2.
+        #[test]
+        fn edge_through_edge_is_hit_no_later_than_one_half(
+            a0 in point(),
+            a1 in point(),
+            e in point(),
+            d in point(),
+            s in 0_u32..=8,
+            r in 0_u32..=8,
+        ) {
+            let (s, r) = (f64::from(s) / 8.0, f64::from(r) / 8.0);
+            let q = a0 + (a1 - a0) * s;
+            let (b0, b1) = (q - e * r, q + e * (1.0 - r));
+            let start = [a0, a1, b0 - d * 0.5, b1 - d * 0.5];
+            let end = [a0, a1, b0 + d * 0.5, b1 + d * 0.5];
+            let res = edge_edge_ccd(start, end, &CcdOptions::default());
+            prop_assert!(res.hit && res.toi <= 0.5, "{res:?}");
+        }
     }
 }
