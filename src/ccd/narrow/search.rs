@@ -12,9 +12,10 @@
 //!   increasing `t.lower`. All boxes of a level have the same widths, so the first box of a
 //!   level that may hold a contact has the smallest `t.lower` of everything not yet excluded:
 //!   every answer returns that value, which is why the time of impact is never late.
-//! - Earliest-first: a priority queue on `t.lower` (deeper boxes first on ties). The popped box
-//!   always has the smallest `t.lower` of the frontier, so its `t.lower` is a lower bound of
-//!   the earliest contact, and the first terminal box ends the search. Resting and sliding
+//! - Earliest-first: the box with the smallest `t.lower` of the frontier goes next (a heap for
+//!   boxes that start later, a stack, deepest first, for those that start at the current
+//!   minimum). Its `t.lower` is a lower bound of the earliest contact, so the first terminal
+//!   box ends the search. Resting and sliding
 //!   contacts (a continuum of roots) end after one descent instead of a whole level.
 
 use std::cmp::Ordering;
@@ -168,14 +169,16 @@ impl Search {
     /// that cannot be bisected, always at the smallest `t.lower` not yet excluded.
     fn earliest_first(&self) -> CcdResult {
         let mut levels = LevelWidths::new();
-        let mut queue = BinaryHeap::new();
-        let mut refine = 0_u64;
-        let cap = self.options.max_iterations;
-        let mut current = Some(Pending {
+        // Boxes whose t.lower is the current minimum wait on `same_t` (deepest on top); later
+        // ones in the heap. Every box on `same_t` is a minimum of the whole frontier.
+        let mut later = BinaryHeap::new();
+        let mut same_t = vec![Pending {
             lo: DVec3::ZERO,
             level: 0,
-        });
-        while let Some(Pending { lo, level }) = current.take().or_else(|| queue.pop()) {
+        }];
+        let mut refine = 0_u64;
+        let cap = self.options.max_iterations;
+        while let Some(Pending { lo, level }) = same_t.pop().or_else(|| later.pop()) {
             refine += 1;
             let width = levels.width(level);
             let b = ParamBox { lo, hi: lo + width };
@@ -191,17 +194,21 @@ impl Search {
             let (Some(axis), false) = (axis, terminal || (cap > 0 && refine > cap)) else {
                 return CcdResult::hit_at(lo.x, precision);
             };
-            // The lower half keeps the parent's t.lower one level deeper, so it would be popped
-            // next: go on with it directly and queue only the upper half.
             let mut high = b;
             high.lo[axis] += 0.5 * width[axis];
             if self.in_domain(&high, axis) {
-                queue.push(Pending {
+                let pending = Pending {
                     lo: high.lo,
                     level: level + 1,
-                });
+                };
+                if axis == 0 {
+                    later.push(pending);
+                } else {
+                    same_t.push(pending);
+                }
             }
-            current = Some(Pending {
+            // The lower half keeps the parent's t.lower one level deeper: it goes next.
+            same_t.push(Pending {
                 lo,
                 level: level + 1,
             });
