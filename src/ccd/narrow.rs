@@ -110,7 +110,7 @@ pub struct CcdResult {
     /// Time of impact, never later than the true earliest contact; `f64::INFINITY` without a hit.
     pub toi: f64,
     /// Co-domain precision reached (larger than the tolerance when the iteration cap cut the
-    /// search short).
+    /// search short); 0 for a miss.
     pub output_tolerance: f64,
 }
 
@@ -147,7 +147,7 @@ impl Default for Method {
 }
 
 impl CcdResult {
-    /// The answer "no contact in `[0, t_max]`".
+    /// The answer "no contact in `[0, t_max]`" (`toi` infinite, `output_tolerance` 0).
     pub const MISS: Self = Self {
         hit: false,
         toi: f64::INFINITY,
