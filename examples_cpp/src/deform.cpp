@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <array>
+#include <iterator>
+#include <utility>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -113,13 +115,28 @@ std::vector<float> rigid_skinning(const MeshArrays& mesh, const std::vector<std:
     return out;
 }
 
-/// Number of intersecting face pairs of `positions` (one per input vertex).
-std::size_t intersecting_pairs(const dm_deformer* d, const std::vector<float>& positions) {
+/// The intersecting face pairs (f, g), f < g, sorted, of `positions` (one per input vertex).
+std::vector<std::pair<std::uint32_t, std::uint32_t>> intersecting_pairs(
+    const dm_deformer* d, const std::vector<float>& positions) {
     std::size_t count = 0;
-    const dm_status status =
+    dm_status status =
         dm_deformer_find_self_intersections(d, positions.data(), 0, nullptr, 0, &count);
     if (status != DM_STATUS_BUFFER_TOO_SMALL) check(status, "dm_deformer_find_self_intersections");
-    return count;
+    std::vector<std::uint32_t> flat(2 * count);
+    status = dm_deformer_find_self_intersections(d, positions.data(), 0, flat.data(), count, &count);
+    check(status, "dm_deformer_find_self_intersections");
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+    for (std::size_t i = 0; i < count; ++i) pairs.emplace_back(flat[2 * i], flat[2 * i + 1]);
+    return pairs;
+}
+
+/// Pairs of `result` that are not in `rest` (both sorted).
+std::size_t new_pairs(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& result,
+                      const std::vector<std::pair<std::uint32_t, std::uint32_t>>& rest) {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> extra;
+    std::set_difference(result.begin(), result.end(), rest.begin(), rest.end(),
+                        std::back_inserter(extra));
+    return extra.size();
 }
 
 /// Writes the evaluated positions into a copy of OpenMesh's mesh (copies follow originals).
@@ -170,10 +187,26 @@ int run_deform(const std::string& mesh_path, const std::string& out_path, std::o
         << bone_of.size() << " vertices on the bent bone, 90 degrees about "
         << axis_names[bounds.axes_by_extent[1]] << "; " << settings.smoothing_iterations
         << " smoothing iterations, collision resolution on\n";
-    print_report(out, collision_report(d.get()));
-    out << "intersecting face pairs: rest " << intersecting_pairs(d.get(), mesh.positions)
-        << ", rigid skinning " << intersecting_pairs(d.get(), rigid_skinning(mesh, bone_of, pose))
-        << ", result " << intersecting_pairs(d.get(), result) << '\n';
+    const dm_collision_report report = collision_report(d.get());
+    print_report(out, report);
+    if (loaded.duplicated_vertex_count())
+        out << "note: OpenMesh holds " << loaded.duplicated_vertex_count() << " vertex copies for"
+            << " faces at complex edges; OUT is written as OpenMesh holds the mesh, so those"
+            << " faces are separate there\n";
+    const auto rest = intersecting_pairs(d.get(), mesh.positions);
+    const auto result_pairs = intersecting_pairs(d.get(), result);
+    const std::size_t added = new_pairs(result_pairs, rest);
+    out << "intersecting face pairs: rest " << rest.size() << ", rigid skinning "
+        << intersecting_pairs(d.get(), rigid_skinning(mesh, bone_of, pose)).size() << ", result "
+        << result_pairs.size() << " (" << added << " not in the rest mesh)\n";
+    // The library's guarantee: when the mush is free of contacts, the result adds no pair.
+    if (report.mush_contact_count == 0 && added > 0) {
+        out << "deform: FAILED: the result has intersections the rest mesh does not have\n";
+        return kExitMismatch;
+    }
+    if (report.mush_contact_count > 0)
+        out << "note: the mush itself is in contact at " << report.mush_contact_count
+            << " pairs, so new intersections there are not excluded\n";
     return kExitOk;
 }
 

@@ -52,8 +52,7 @@ void compare_neighbors(std::ostream& out, Tally& tally, const dm_deformer* d,
     if (differ) ++tally.mismatches;
     const std::size_t n = expected.neighbors.size();
     out << "  " << std::left << std::setw(24) << "neighbour sets" << (n - differ) << " of " << n
-        << " vertices equal" << std::string(differ ? 0 : 1, ' ') << (differ ? "  MISMATCH" : " ok")
-        << '\n';
+        << " vertices equal  " << (differ ? "MISMATCH" : "ok") << '\n';
 }
 
 /// Number of distinct values in a weld map.
