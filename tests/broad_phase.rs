@@ -6,10 +6,12 @@ mod ccd_mesh;
 use std::collections::HashMap;
 
 use deltamush::ccd::broad::{
-    Aabb, Candidates, SweptMesh, overlapping_triangle_pairs, shares_vertex, swept_candidates,
-    triangle_edges,
+    Aabb, Candidates, SweptMesh, focused_candidates, overlapping_triangle_pairs, shares_vertex,
+    swept_candidates, triangle_edges,
 };
+use deltamush::ccd::narrow::{CcdOptions, edge_edge_ccd, vertex_face_ccd};
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// A small deterministic generator (tests must not depend on a crate's RNG stream).
 struct Lcg(u64);
@@ -125,6 +127,31 @@ fn bvh_equals_brute_force_on_random_meshes() {
 }
 
 #[test]
+fn focused_candidates_are_the_pairs_touching_the_focus() {
+    let (start, end, tris) = random_motion(4, 600, 1200);
+    let edges = triangle_edges(&tris);
+    let mesh = SweptMesh {
+        start: &start,
+        end: &end,
+        triangles: &tris,
+        edges: &edges,
+    };
+    let focus: Vec<bool> = (0..start.len())
+        .map(|v| v % 7 == 0 || (200..260).contains(&v))
+        .collect();
+    let mut fast = focused_candidates(&mesh, 0.02, false, &focus);
+    fast.sort();
+    let mut slow = brute_force(&mesh, 0.02, false);
+    let touches = |ids: &[u32]| ids.iter().any(|&v| focus[v as usize]);
+    slow.vertex_face
+        .retain(|&[v, t]| focus[v as usize] || touches(&tris[t as usize]));
+    slow.edge_edge
+        .retain(|&[a, b]| touches(&edges[a as usize]) || touches(&edges[b as usize]));
+    assert!(!slow.is_empty() && slow.len() < brute_force(&mesh, 0.02, false).len());
+    assert_eq!(fast, slow);
+}
+
+#[test]
 fn static_triangle_pairs_equal_brute_force() {
     let (start, _, tris) = random_motion(9, 2000, 4000);
     let mut fast = overlapping_triangle_pairs(&start, &tris, 0.01);
@@ -155,18 +182,30 @@ fn triangle_index(triangles: &[[u32; 3]]) -> HashMap<[u32; 3], u32> {
         .collect()
 }
 
-/// Every pair marked as colliding in the scene's `pairs_*.csv` is a broad-phase candidate.
+/// The pairs marked colliding in `pairs` that `ccd` (with default options) does not report.
+fn missed_by_narrow_phase(
+    scene: &ccd_mesh::SceneFrames,
+    pairs: &[([u32; 4], bool)],
+    ccd: fn([DVec3; 4], [DVec3; 4], &CcdOptions) -> deltamush::ccd::narrow::CcdResult,
+) -> usize {
+    let options = CcdOptions::default();
+    let corners = |q: &[u32; 4], frame: &[DVec3]| q.map(|v| frame[v as usize]);
+    pairs
+        .par_iter()
+        .filter(|(q, hit)| {
+            *hit && !ccd(corners(q, &scene.start), corners(q, &scene.end), &options).hit
+        })
+        .count()
+}
+
+/// Every pair marked as colliding in the scene's `pairs_*.csv` is a broad-phase candidate,
+/// and the narrow phase reports it.
 #[test]
 fn every_colliding_simulation_pair_is_a_candidate() {
     for name in ccd_mesh::SCENES {
         let scene = ccd_mesh::load_scene(name);
         let edges = triangle_edges(&scene.triangles);
-        let mesh = SweptMesh {
-            start: &scene.start,
-            end: &scene.end,
-            triangles: &scene.triangles,
-            edges: &edges,
-        };
+        let mesh = scene.swept(&edges);
         let mut found = swept_candidates(&mesh, 0.0, false);
         found.sort();
         let tri_of = triangle_index(&scene.triangles);
@@ -196,5 +235,13 @@ fn every_colliding_simulation_pair_is_a_candidate() {
             checked += 1;
         }
         assert!(checked > 4000, "{name}: {checked} marked pairs checked");
+        // ... and the narrow phase, on the queries built from the frames, reports each one.
+        let missed_vf = missed_by_narrow_phase(&scene, &scene.vertex_face, vertex_face_ccd);
+        let missed_ee = missed_by_narrow_phase(&scene, &scene.edge_edge, edge_edge_ccd);
+        assert_eq!(
+            (missed_vf, missed_ee),
+            (0, 0),
+            "{name}: colliding pairs the narrow phase missed"
+        );
     }
 }

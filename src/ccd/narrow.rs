@@ -9,12 +9,22 @@
 //!    minimum separation).
 //! 2. [`inclusion`]: the exact range of the multilinear `F(t, u, v)` over a parameter box from
 //!    its 8 corners, widened by the numerical filter of [`filter`].
-//! 3. [`search`]: Tight-Inclusion's breadth-first bisection of `[0, 1]^3`, which returns the
-//!    earliest box that may hold a root, or proves that none exists.
+//! 3. [`search`]: bisection of `[0, 1]^3` down to a box that may hold a root and is small
+//!    enough, or until every box is excluded. The default visits boxes earliest `t` first;
+//!    Tight-Inclusion's breadth-first order is kept as [`SearchOrder::BreadthFirst`]. Both give
+//!    the same hit/miss answer when the iteration cap is not reached.
 //!
-//! [`scale`] makes the answer independent of the unit of the coordinates (cm or m).
+//! Guarantee: `hit == false` proves there is no contact (distance at most `min_separation`
+//! per axis) in `[0, t_max]`; `toi` is never later than the earliest contact. A hit may be a
+//! false positive only when the elements come within about `tolerance + min_separation` plus
+//! the filter, or when `max_iterations` cut the search short (`output_tolerance` says so).
 //!
-//! Distances (`min_separation`, `tolerance`) are absolute, in the units of the coordinates.
+//! Units: `min_separation` and `tolerance` are absolute distances, in the units of the
+//! coordinates (a tolerance of 1e-6 is 10 nm for a character in cm, 1 µm in m). The filter is
+//! tuned to coordinates of magnitude about 1; for other scales use
+//! [`vertex_face_ccd_scale_invariant`] / [`edge_edge_ccd_scale_invariant`] ([`scale`]),
+//! which scale the query by a power of two (exactly) so the answer no longer depends on the
+//! unit, only on the geometry and the absolute distances.
 
 use glam::DVec3;
 
@@ -30,6 +40,7 @@ pub mod search;
 pub use prefilter::Prefilters;
 pub use primitive::Primitive;
 pub use scale::{edge_edge_ccd_scale_invariant, vertex_face_ccd_scale_invariant};
+pub use search::SearchOrder;
 
 /// Options of one CCD query. Distances are in the units of the coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,6 +114,38 @@ pub struct CcdResult {
     pub output_tolerance: f64,
 }
 
+/// How a query is answered: which pre-filters run and in which order the search visits
+/// boxes. Every method is conservative; they differ in speed, false positives and how close
+/// the time of impact is to the true one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Method {
+    /// Tests that may prove the pair separated before the search.
+    pub prefilters: Prefilters,
+    /// Box order of the root finder.
+    pub order: SearchOrder,
+}
+
+impl Method {
+    /// Plain Tight-Inclusion: no pre-filter, breadth-first search.
+    pub const TIGHT_INCLUSION: Self = Self {
+        prefilters: Prefilters::NONE,
+        order: SearchOrder::BreadthFirst,
+    };
+
+    /// The default of [`vertex_face_ccd`] and [`edge_edge_ccd`]: every pre-filter and the
+    /// earliest-first search.
+    pub const DEFAULT: Self = Self {
+        prefilters: Prefilters::ALL,
+        order: SearchOrder::EarliestFirst,
+    };
+}
+
+impl Default for Method {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
 impl CcdResult {
     /// The answer "no contact in `[0, t_max]`".
     pub const MISS: Self = Self {
@@ -125,31 +168,32 @@ impl CcdResult {
 /// t = 0 and `end` at t = 1. Inputs must be finite and options valid (a non-finite input
 /// gives a conservative hit at t = 0).
 pub fn vertex_face_ccd(start: [DVec3; 4], end: [DVec3; 4], options: &CcdOptions) -> CcdResult {
-    ccd(Primitive::VertexFace, start, end, options, Prefilters::ALL)
+    ccd(Primitive::VertexFace, start, end, options, Method::DEFAULT)
 }
 
 /// Edge-edge CCD: edge `(a0, a1)` against edge `(b0, b1)`; `start = [a0, a1, b0, b1]` at
 /// t = 0 and `end` at t = 1. Inputs must be finite and options valid (a non-finite input
 /// gives a conservative hit at t = 0).
 pub fn edge_edge_ccd(start: [DVec3; 4], end: [DVec3; 4], options: &CcdOptions) -> CcdResult {
-    ccd(Primitive::EdgeEdge, start, end, options, Prefilters::ALL)
+    ccd(Primitive::EdgeEdge, start, end, options, Method::DEFAULT)
 }
 
-/// CCD of either primitive with a choice of pre-filters (for measuring what they save; the
-/// answer is conservative with any choice). Points are ordered as in [`vertex_face_ccd`] and
+/// CCD of either primitive with a choice of [`Method`] (for measuring what each part saves;
+/// the answer is conservative with any choice). Points are ordered as in [`vertex_face_ccd`] and
 /// [`edge_edge_ccd`].
 pub fn ccd(
     primitive: Primitive,
     start: [DVec3; 4],
     end: [DVec3; 4],
     options: &CcdOptions,
-    prefilters: Prefilters,
+    method: Method,
 ) -> CcdResult {
     if !start.iter().chain(&end).all(|p| p.is_finite()) {
         return CcdResult::hit_at(0.0, f64::INFINITY);
     }
+    let prefilters = method.prefilters;
     if prefilters.separates(primitive, &start, &end, options.min_separation) {
         return CcdResult::MISS;
     }
-    search::breadth_first(primitive, &start, &end, options)
+    search::find_root(primitive, &start, &end, options, method.order)
 }
