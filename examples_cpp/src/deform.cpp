@@ -30,6 +30,7 @@ struct Bounds {
     float centre(int a) const { return 0.5f * (lo[a] + hi[a]); }
 };
 
+/// The bounds of the rest positions.
 Bounds bounds_of(const MeshArrays& mesh) {
     Bounds b;
     b.lo.fill(std::numeric_limits<float>::infinity());
@@ -150,6 +151,7 @@ void write_result(const LoadedMesh& loaded, const std::vector<float>& positions,
     write_mesh(mesh, path);
 }
 
+/// Prints the fields of the collision report.
 void print_report(std::ostream& out, const dm_collision_report& r) {
     out << "collision report: " << r.event_count << " events, " << r.frozen_vertex_count
         << " vertices frozen, smallest delta scale " << r.min_delta_scale << ", "

@@ -62,13 +62,16 @@ std::vector<Polygon> dropped_polygons(const LoadedMesh& loaded,
 /// Union-find over polygon corners (fans of faces around a vertex).
 class CornerSets {
 public:
+    /// `n` corners, each in its own set.
     explicit CornerSets(std::size_t n) : parent_(n) {
         std::iota(parent_.begin(), parent_.end(), std::size_t{0});
     }
+    /// The representative of corner `c`'s set (with path halving).
     std::size_t find(std::size_t c) {
         while (parent_[c] != c) c = parent_[c] = parent_[parent_[c]];
         return c;
     }
+    /// Merges the sets of corners `a` and `b`.
     void join(std::size_t a, std::size_t b) { parent_[find(a)] = find(b); }
 
 private:

@@ -88,6 +88,7 @@ struct NativeCounts {
     std::size_t flagged_vertices = 0, flagged_edges = 0, flagged_faces = 0;  // fixed_nonmanifold
 };
 
+/// Counts OpenMesh's boundary, non-manifold, isolated and flagged elements.
 NativeCounts native_counts(const Mesh& m) {
     NativeCounts n;
     n.edges = m.n_edges();
