@@ -52,8 +52,7 @@ void compare_neighbors(std::ostream& out, Tally& tally, const dm_deformer* d,
     if (differ) ++tally.mismatches;
     const std::size_t n = expected.neighbors.size();
     out << "  " << std::left << std::setw(24) << "neighbour sets" << (n - differ) << " of " << n
-        << " vertices equal" << std::string(differ ? 0 : 1, ' ') << (differ ? "  MISMATCH" : " ok")
-        << '\n';
+        << " vertices equal  " << (differ ? "MISMATCH" : "ok") << '\n';
 }
 
 /// Number of distinct values in a weld map.
@@ -89,6 +88,7 @@ struct NativeCounts {
     std::size_t flagged_vertices = 0, flagged_edges = 0, flagged_faces = 0;  // fixed_nonmanifold
 };
 
+/// Counts OpenMesh's boundary, non-manifold, isolated and flagged elements.
 NativeCounts native_counts(const Mesh& m) {
     NativeCounts n;
     n.edges = m.n_edges();
