@@ -5,7 +5,8 @@
 # Cache variables:
 #   DM_CRATE_DIR         crate root (default: the directory above this file)
 #   DM_CARGO_TARGET_DIR  cargo's target directory (default: <build>/cargo; point several
-#                        builds at one directory to compile the library once)
+#                        builds of ONE checkout at one directory to compile the library once;
+#                        sharing it between two checkouts can leave a stale library behind)
 #   DM_CARGO_PROFILE     cargo profile of the library (default: release)
 include_guard(GLOBAL)
 
@@ -25,10 +26,11 @@ endif()
 set(DM_STATIC "${DM_CARGO_TARGET_DIR}/${_dm_profile_dir}/libdeltamush.a")
 set(DM_SHARED "${DM_CARGO_TARGET_DIR}/${_dm_profile_dir}/libdeltamush.so")
 
-# A target that always runs: cargo itself decides whether anything is stale.
+# A target that always runs: cargo itself decides whether anything is stale. Only the
+# library is built (no command-line tool dependencies).
 add_custom_target(dm_cargo_build ALL
   COMMAND ${CMAKE_COMMAND} -E env CARGO_TARGET_DIR=${DM_CARGO_TARGET_DIR}
-          ${CARGO} build --locked --lib --profile ${DM_CARGO_PROFILE}
+          ${CARGO} build --locked --lib --no-default-features --profile ${DM_CARGO_PROFILE}
           --manifest-path ${DM_CRATE_DIR}/Cargo.toml
   BYPRODUCTS ${DM_STATIC} ${DM_SHARED}
   WORKING_DIRECTORY ${DM_CRATE_DIR}

@@ -42,7 +42,7 @@ fi
 
 if [ -d usd/tests ]; then
   step "usd adapter (pytest)"
-  cargo build --locked --release --lib
+  cargo build --locked --release --lib --no-default-features
   DELTAMUSH_LIBRARY="$root/target/release/libdeltamush.so" .venv/bin/python -m pytest usd/tests -q
 fi
 
