@@ -119,6 +119,19 @@ struct Pending {
     exact: bool,
 }
 
+/// What a recomputed pair does next.
+#[derive(Clone, Copy, Debug)]
+enum Plan {
+    /// Nothing: frozen, or proved apart for the rest of the motion.
+    Idle,
+    /// Apart until this global time, where its narrow phase will run.
+    Bound(f64),
+    /// The narrow phase ran and found this conservative TOI.
+    Hit(f64),
+    /// The narrow phase ran and found no contact.
+    Miss,
+}
+
 /// A queue entry of a pair, valid while `version` matches the pair's.
 #[derive(Clone, Copy, Debug)]
 struct Entry {
@@ -386,48 +399,65 @@ impl<'a> EventLoop<'a> {
             vertices: pair.vertices,
             time: time as f32,
         });
+        let mut touched = Vec::new();
         for &v in &newly {
-            for k in 0..self.adjacency.of(v).len() {
-                let index = self.adjacency.of(v)[k];
+            for &index in self.adjacency.of(v) {
                 if self.stamp[index as usize] != event {
                     self.stamp[index as usize] = event;
-                    self.recompute(index, time);
+                    self.version[index as usize] += 1;
+                    touched.push(index);
                 }
+            }
+        }
+        // The touched pairs are independent of each other: plan them in parallel.
+        let plans: Vec<Plan> = touched
+            .par_iter()
+            .map(|&index| self.replan(index, time))
+            .collect();
+        for (&index, plan) in touched.iter().zip(plans) {
+            match plan {
+                Plan::Idle => {}
+                Plan::Bound(at) => self.push(index, at, false),
+                Plan::Hit(at) => {
+                    self.queries += 1;
+                    self.push(index, at, true);
+                }
+                Plan::Miss => self.queries += 1,
             }
         }
     }
 
-    /// Re-queues pair `index` for the motion left after global time `now`.
-    fn recompute(&mut self, index: u32, now: f64) {
+    /// What pair `index` does over the motion left after global time `now`.
+    fn replan(&self, index: u32, now: f64) -> Plan {
         let i = index as usize;
-        self.version[i] += 1;
         let pair = self.pairs[i];
-        if pair
+        let all_frozen = pair
             .vertices
             .iter()
-            .all(|&v| self.stop[v as usize].is_finite())
-        {
-            return; // Nothing of it moves any more.
-        }
+            .all(|&v| self.stop[v as usize].is_finite());
         let remaining = 1.0 - now;
-        if remaining <= 0.0 {
-            return;
+        if all_frozen || remaining <= 0.0 {
+            return Plan::Idle; // Nothing of it moves any more.
         }
         let start = pair.vertices.map(|v| self.position(v, now));
         let end = pair.vertices.map(|v| self.position(v, 1.0));
         let separation = self.separation[i];
         let contact = separation * 3f64.sqrt();
         if apart_during(pair.kind, &start, &end, contact, self.params.slack) {
-            return;
+            return Plan::Idle;
         }
         let free = contact_free_until(pair.kind, &start, &end, contact, self.params.slack);
         if free >= 1.0 {
-            return;
-        }
-        if free > 0.0 {
-            self.push(index, now + free * remaining, false);
+            Plan::Idle
+        } else if free > 0.0 {
+            Plan::Bound(now + free * remaining)
         } else {
-            self.query(index, now);
+            let result = pair.ccd(start, end, &options(self.params, separation));
+            if result.hit {
+                Plan::Hit(now + result.toi * remaining)
+            } else {
+                Plan::Miss
+            }
         }
     }
 
