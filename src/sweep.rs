@@ -325,6 +325,17 @@ impl CollisionResolver {
         outcome
     }
 
+    /// A quality pass's checked sweep: its targets move only focus vertices, so the pairs
+    /// with a moving vertex are exactly those with a moving focus vertex, and the broad phase
+    /// is focused on the (few) moving vertices.
+    fn run_pass(&mut self, topology: &Topology, start: &[DVec3], end: &[DVec3]) -> SweepOutcome {
+        let focus = self.focus.take();
+        self.focus = Some((0..start.len()).map(|v| start[v] != end[v]).collect());
+        let outcome = self.run_sweep(topology, start, end);
+        self.focus = focus;
+        outcome
+    }
+
     /// Delta-scale smoothing as a checked motion from `current` (= mush + scales * delta).
     fn smooth_scales(
         &mut self,
@@ -345,7 +356,7 @@ impl CollisionResolver {
             .map(|v| point_at(mush[v], full[v], target_scales[v]))
             .collect();
         self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
-        let pass = self.run_sweep(topology, current, &target);
+        let pass = self.run_pass(topology, current, &target);
         for v in 0..scales.len() {
             scales[v] += pass.stop[v] * (target_scales[v] - scales[v]);
             current[v] = point_at(current[v], target[v], pass.stop[v]);
@@ -366,7 +377,7 @@ impl CollisionResolver {
         }
         let target = quality::tangential_target(topology, current, &affected, iterations);
         self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
-        let pass = self.run_sweep(topology, current, &target);
+        let pass = self.run_pass(topology, current, &target);
         for v in 0..current.len() {
             current[v] = point_at(current[v], target[v], pass.stop[v]);
         }

@@ -320,9 +320,10 @@ pub fn swept_candidates(mesh: &SweptMesh<'_>, margin: f64, keep_static: bool) ->
     focused_candidates(mesh, margin, keep_static, &everywhere)
 }
 
-/// [`swept_candidates`] restricted to pairs with at least one vertex flagged in `focus`:
-/// only elements touching the focus query the hierarchies, so the cost follows the size of
-/// the focus region (the hierarchies are still built over every element).
+/// [`swept_candidates`] restricted to pairs with at least one vertex flagged in `focus`.
+/// The hierarchies hold only the elements touching the focus, and every element queries
+/// them: far from the focus a query ends at the root box, so the cost follows the size of
+/// the focus region rather than the mesh.
 pub fn focused_candidates(
     mesh: &SweptMesh<'_>,
     margin: f64,
@@ -331,37 +332,29 @@ pub fn focused_candidates(
 ) -> Candidates {
     let active = |ids: &[u32]| keep_static || ids.iter().any(|&v| mesh.moves(v));
     let in_focus = |ids: &[u32]| ids.iter().any(|&v| focus[v as usize]);
-    let triangle_boxes = mesh.triangle_boxes(margin);
-    let edge_boxes = mesh.edge_boxes(margin);
     let (vertex_face, edge_edge) = rayon::join(
         || {
-            let (triangle_tree, vertex_tree) = rayon::join(
-                || Bvh::build(&triangle_boxes),
-                || Bvh::build(&mesh.vertex_boxes(margin)),
-            );
+            let triangle_boxes = mesh.triangle_boxes(margin);
+            let vertex_boxes = mesh.vertex_boxes(margin);
+            let focus_triangles = FocusTree::new(&triangle_boxes, |t| in_focus(&mesh.triangles[t]));
+            let focus_vertices = FocusTree::new(&vertex_boxes, |v| focus[v]);
+            // Every vertex against the focus triangles ...
             let mut pairs = collect_pairs(mesh.start.len(), |v, out| {
-                if !focus[v as usize] {
-                    return;
-                }
-                let vbox = mesh.swept_box(&[v], margin);
-                triangle_tree.query(&vbox, |t| {
+                focus_triangles.query(&vertex_boxes[v as usize], |t| {
                     let tri = &mesh.triangles[t as usize];
                     if !tri.contains(&v) && active(&[v, tri[0], tri[1], tri[2]]) {
                         out.push([v, t]);
                     }
                 });
             });
-            // Focus triangles against vertices outside the focus (the rest were found above).
+            // ... and every other triangle against the focus vertices.
             pairs.extend(collect_pairs(mesh.triangles.len(), |t, out| {
                 let tri = &mesh.triangles[t as usize];
-                if !in_focus(tri) {
+                if in_focus(tri) {
                     return;
                 }
-                vertex_tree.query(&triangle_boxes[t as usize], |v| {
-                    if !focus[v as usize]
-                        && !tri.contains(&v)
-                        && active(&[v, tri[0], tri[1], tri[2]])
-                    {
+                focus_vertices.query(&triangle_boxes[t as usize], |v| {
+                    if !tri.contains(&v) && active(&[v, tri[0], tri[1], tri[2]]) {
                         out.push([v, t]);
                     }
                 });
@@ -369,16 +362,15 @@ pub fn focused_candidates(
             pairs
         },
         || {
-            let tree = Bvh::build(&edge_boxes);
+            let edge_boxes = mesh.edge_boxes(margin);
+            let focus_edges = FocusTree::new(&edge_boxes, |e| in_focus(&mesh.edges[e]));
             collect_pairs(mesh.edges.len(), |a, out| {
                 let ea = mesh.edges[a as usize];
-                if !in_focus(&ea) {
-                    return;
-                }
-                tree.query(&edge_boxes[a as usize], |b| {
+                let a_in_focus = in_focus(&ea);
+                focus_edges.query(&edge_boxes[a as usize], |b| {
                     let eb = mesh.edges[b as usize];
-                    // Both in focus: report once (a < b); otherwise only from the focus side.
-                    let once = b > a || !in_focus(&eb);
+                    // Both in focus: found from both sides, reported once (a < b).
+                    let once = !a_in_focus || a < b;
                     if once && !shares_vertex(&ea, &eb) && active(&[ea[0], ea[1], eb[0], eb[1]]) {
                         out.push([a.min(b), a.max(b)]);
                     }
@@ -389,6 +381,32 @@ pub fn focused_candidates(
     Candidates {
         vertex_face,
         edge_edge,
+    }
+}
+
+/// A [`Bvh`] over a subset of the items of a box list, answering with the items' own ids.
+struct FocusTree {
+    tree: Bvh,
+    ids: Vec<u32>,
+}
+
+impl FocusTree {
+    /// The hierarchy over the items `i` of `boxes` with `keep(i)`.
+    fn new(boxes: &[Aabb], keep: impl Fn(usize) -> bool + Sync) -> Self {
+        let ids: Vec<u32> = (0..boxes.len() as u32)
+            .into_par_iter()
+            .filter(|&i| keep(i as usize))
+            .collect();
+        let subset: Vec<Aabb> = ids.iter().map(|&i| boxes[i as usize]).collect();
+        Self {
+            tree: Bvh::build(&subset),
+            ids,
+        }
+    }
+
+    /// Calls `visit` with the id of every kept item whose box overlaps `query`.
+    fn query(&self, query: &Aabb, mut visit: impl FnMut(u32)) {
+        self.tree.query(query, |k| visit(self.ids[k as usize]));
     }
 }
 
