@@ -263,21 +263,18 @@ pub unsafe extern "C" fn dm_deformer_evaluate(
     call(|| {
         // SAFETY: forwarded contract of this function.
         let d = unsafe { handle(d)? };
-        io::check_pointer(out_positions.cast_const(), "out_positions")?;
-        io::position_stride(out_stride, "out_stride")?;
-        // SAFETY: `bone_matrices` holds 16 * bone_count floats.
-        unsafe {
-            io::read_matrices(
-                bone_matrices,
-                bone_count as usize,
-                &mut d.bones,
-                "bone_matrices",
-            )?
+        let evaluate = |inner: &mut Deformer,
+                        _: &mut Vec<Vec3>,
+                        bones: &mut Vec<Mat4>,
+                        output: &mut [Vec3]| {
+            // SAFETY: `bone_matrices` holds 16 * bone_count floats.
+            unsafe {
+                io::read_matrices(bone_matrices, bone_count as usize, bones, "bone_matrices")?
+            };
+            Ok(inner.evaluate(bones, output)?)
         };
-        d.output.resize(d.inner.input_vertex_count(), Vec3::ZERO);
-        d.inner.evaluate(&d.bones, &mut d.output)?;
         // SAFETY: `out_positions` has room for every input vertex.
-        unsafe { io::write_positions(out_positions, out_stride, &d.output, "out_positions") }
+        unsafe { evaluate_into(d, out_positions, out_stride, evaluate) }
     })
 }
 
@@ -300,24 +297,49 @@ pub unsafe extern "C" fn dm_deformer_evaluate_points(
     call(|| {
         // SAFETY: forwarded contract of this function.
         let d = unsafe { handle(d)? };
-        io::check_pointer(out_positions.cast_const(), "out_positions")?;
-        io::position_stride(out_stride, "out_stride")?;
-        let n = d.inner.input_vertex_count();
-        // SAFETY: `deformed_points` holds n records of `in_stride` bytes.
-        unsafe {
-            io::read_positions(
-                deformed_points,
-                in_stride,
-                n,
-                &mut d.input,
-                "deformed_points",
-            )?
+        let evaluate = |inner: &mut Deformer,
+                        input: &mut Vec<Vec3>,
+                        _: &mut Vec<Mat4>,
+                        output: &mut [Vec3]| {
+            let n = inner.input_vertex_count();
+            // SAFETY: `deformed_points` holds n records of `in_stride` bytes.
+            unsafe { io::read_positions(deformed_points, in_stride, n, input, "deformed_points")? };
+            Ok(inner.evaluate_points(input, output)?)
         };
-        d.output.resize(n, Vec3::ZERO);
-        d.inner.evaluate_points(&d.input, &mut d.output)?;
         // SAFETY: `out_positions` has room for every input vertex.
-        unsafe { io::write_positions(out_positions, out_stride, &d.output, "out_positions") }
+        unsafe { evaluate_into(d, out_positions, out_stride, evaluate) }
     })
+}
+
+/// Checks the caller's output buffer and stride, runs `evaluate` (which reads the caller's
+/// input into the handle's buffers and evaluates into its output buffer), then writes the
+/// result with the caller's stride.
+///
+/// # Safety
+/// `out_positions` must have room for every input vertex at `out_stride` bytes each.
+unsafe fn evaluate_into(
+    d: &mut dm_deformer,
+    out_positions: *mut f32,
+    out_stride: u32,
+    evaluate: impl FnOnce(
+        &mut Deformer,
+        &mut Vec<Vec3>,
+        &mut Vec<Mat4>,
+        &mut [Vec3],
+    ) -> Result<(), FfiError>,
+) -> Result<(), FfiError> {
+    io::check_pointer(out_positions.cast_const(), "out_positions")?;
+    io::position_stride(out_stride, "out_stride")?;
+    let dm_deformer {
+        inner,
+        input,
+        bones,
+        output,
+    } = d;
+    output.resize(inner.input_vertex_count(), Vec3::ZERO);
+    evaluate(inner, input, bones, output)?;
+    // SAFETY: forwarded contract.
+    unsafe { io::write_positions(out_positions, out_stride, output, "out_positions") }
 }
 
 /// Writes the figures of the last evaluation (events, frozen vertices, smallest delta scale,
