@@ -3,8 +3,6 @@
 //! - [`narrow`]: conservative vertex-face and edge-edge CCD (Tight-Inclusion, from its
 //!   mathematics): never misses a contact, returns a time of impact never later than the true one.
 //! - [`broad`]: swept-box broad phase (BVH) built and queried in parallel.
-//!
-//! OWNER: CCD helper.
 
 pub mod broad;
 pub mod narrow;
