@@ -1,11 +1,12 @@
 //! Helpers shared by the integration tests and the benchmarks: where the shared data lives,
-//! a minimal reader for skinned glb characters (to be replaced by `deltamush::gltf_import`
-//! once it lands), and a generated tube with two bones.
+//! the shared characters as flat arrays (read with `deltamush::gltf_import`), and a generated
+//! tube with two bones.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
 
 use deltamush::Deformer;
+use deltamush::gltf_import::GltfSource;
 use deltamush::settings::Settings;
 use deltamush::skinning::Skin;
 use deltamush::topology::{DEFAULT_WELD_TOLERANCE, FaceList};
@@ -44,8 +45,6 @@ pub struct Character {
     pub weights: Vec<f32>,
     /// Inverse bind matrix of each joint of the skin.
     pub inverse_bind: Vec<Mat4>,
-    /// World matrix of each joint node in the file's rest (node) transforms.
-    pub joint_world_rest: Vec<Mat4>,
 }
 
 impl Character {
@@ -87,75 +86,20 @@ impl Character {
     }
 }
 
-/// Reads every primitive of the nodes that use the file's first skin.
+/// Reads every primitive of the nodes that use the file's first skin, with the library's
+/// importer; the bind pose is where the mesh is stored (every skinning matrix the identity).
 pub fn load_glb(name: &str) -> Character {
-    let bytes = std::fs::read(asset(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-    let gltf = gltf::Gltf::from_slice(&bytes).expect("glb");
-    let blob = gltf.blob.as_deref();
-    let buffer = |b: gltf::Buffer<'_>| match b.source() {
-        gltf::buffer::Source::Bin => blob,
-        gltf::buffer::Source::Uri(_) => None,
-    };
-    let doc = &gltf.document;
-    let skin = doc.skins().next().expect("a skin");
-    let inverse_bind: Vec<Mat4> = match skin.reader(buffer).read_inverse_bind_matrices() {
-        Some(m) => m.map(|c| Mat4::from_cols_array_2d(&c)).collect(),
-        None => vec![Mat4::IDENTITY; skin.joints().count()],
-    };
-    let world = node_world_matrices(doc);
-    let joint_world_rest = skin.joints().map(|j| world[j.index()]).collect();
-    let mut c = Character {
-        positions: Vec::new(),
-        indices: Vec::new(),
-        joints: Vec::new(),
-        weights: Vec::new(),
-        inverse_bind,
-        joint_world_rest,
-    };
-    let skinned = doc
-        .nodes()
-        .filter(|n| n.skin().is_some_and(|s| s.index() == skin.index()));
-    for mesh in skinned.filter_map(|n| n.mesh()) {
-        for primitive in mesh.primitives() {
-            append_primitive(&mut c, &primitive.reader(buffer));
-        }
+    let source = GltfSource::open(&asset(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let c = deltamush::gltf_import::Character::load_first(&source)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert_eq!(c.mesh.influences, 4, "{name}: the tests expect one JOINTS_0/WEIGHTS_0 set");
+    Character {
+        positions: c.mesh.positions.clone(),
+        indices: c.mesh.triangles.clone(),
+        joints: c.mesh.joints.clone(),
+        weights: c.mesh.weights.clone(),
+        inverse_bind: c.inverse_bind.clone(),
     }
-    c
-}
-
-/// Appends one primitive's positions, triangles and influences.
-fn append_primitive<'a, 's, F>(c: &mut Character, r: &gltf::mesh::Reader<'a, 's, F>)
-where
-    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
-{
-    let base = c.positions.len() as u32;
-    c.positions
-        .extend(r.read_positions().expect("positions").map(Vec3::from));
-    let count = c.positions.len() as u32 - base;
-    match r.read_indices() {
-        Some(ix) => c.indices.extend(ix.into_u32().map(|i| base + i)),
-        None => c.indices.extend(base..base + count),
-    }
-    let joints = r.read_joints(0).expect("JOINTS_0").into_u16();
-    c.joints.extend(joints.flat_map(|j| j.map(u32::from)));
-    let weights = r.read_weights(0).expect("WEIGHTS_0").into_f32();
-    c.weights.extend(weights.flatten());
-}
-
-/// World matrix of every node, from the scenes' hierarchies.
-fn node_world_matrices(doc: &gltf::Document) -> Vec<Mat4> {
-    let mut world = vec![Mat4::IDENTITY; doc.nodes().count()];
-    let mut stack: Vec<(gltf::Node<'_>, Mat4)> = doc
-        .scenes()
-        .flat_map(|s| s.nodes())
-        .map(|n| (n, Mat4::IDENTITY))
-        .collect();
-    while let Some((node, parent)) = stack.pop() {
-        let m = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
-        world[node.index()] = m;
-        stack.extend(node.children().map(|c| (c, m)));
-    }
-    world
 }
 
 /// An open tube along z (radius `radius`, height 2, `rings x segments` vertices, quads)
