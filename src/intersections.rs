@@ -14,7 +14,7 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use robust::{Coord, Coord3D, orient2d, orient3d};
 
-use crate::ccd::broad::overlapping_triangle_pairs;
+use crate::ccd::broad::{focused_triangle_pairs, overlapping_triangle_pairs};
 use crate::topology::Topology;
 
 /// Pairs `[f, g]` (`f < g`, input face indices, sorted, unique) of faces of `topology` that
@@ -35,8 +35,29 @@ pub fn find_self_intersections(topology: &Topology, positions: &[Vec3]) -> Vec<[
 
 /// [`find_self_intersections`] on double-precision positions.
 pub fn intersecting_face_pairs(topology: &Topology, points: &[DVec3]) -> Vec<[u32; 2]> {
+    let candidates = overlapping_triangle_pairs(points, &topology.triangles, 0.0);
+    decide_candidates(topology, points, &candidates)
+}
+
+/// The intersecting face pairs at `points` that involve a triangle with a vertex flagged in
+/// `focus` (the pairs that can differ from another state in which only those vertices were
+/// elsewhere).
+pub fn intersecting_face_pairs_near(
+    topology: &Topology,
+    points: &[DVec3],
+    focus: &[bool],
+) -> Vec<[u32; 2]> {
+    let candidates = focused_triangle_pairs(points, &topology.triangles, 0.0, focus);
+    decide_candidates(topology, points, &candidates)
+}
+
+/// The face pairs of the triangle pairs `candidates` that intersect exactly (sorted, unique).
+fn decide_candidates(
+    topology: &Topology,
+    points: &[DVec3],
+    candidates: &[[u32; 2]],
+) -> Vec<[u32; 2]> {
     let triangles = &topology.triangles;
-    let candidates = overlapping_triangle_pairs(points, triangles, 0.0);
     let mut pairs: Vec<[u32; 2]> = candidates
         .par_iter()
         .filter_map(|&[a, b]| {

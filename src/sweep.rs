@@ -24,7 +24,7 @@ use glam::{DVec3, Vec3};
 use crate::ccd::broad::{SweptMesh, triangle_edges};
 use crate::deformer::EvaluationReport;
 use crate::error::{Error, Result};
-use crate::intersections::intersecting_face_pairs;
+use crate::intersections::{intersecting_face_pairs, intersecting_face_pairs_near};
 use crate::settings::CollisionSettings;
 use crate::topology::Topology;
 use events::{SweepOutcome, SweepParams, SweepStats, Verdict, point_at, sweep};
@@ -184,7 +184,7 @@ impl CollisionResolver {
             self.timings.focus_vertex_count = focus.iter().filter(|&&f| f).count();
             let mut current =
                 self.resolve_within(topology, &mush, &full, Some(focus), &mut scales, report);
-            let left = self.new_intersections(topology, &current);
+            let left = self.new_intersections_left(topology, &full, &fresh, &current);
             if !left.is_empty() && self.new_intersections(topology, &mush).is_empty() {
                 self.timings.widened = true;
                 self.collisions.clear();
@@ -248,6 +248,49 @@ impl CollisionResolver {
         pairs.retain(|p| !self.rest.contains(p));
         self.timings.check_ms += clock.elapsed().as_secs_f64() * 1e3;
         pairs
+    }
+
+    /// The new pairs of `current`, a state that differs from `full` (whose new pairs are
+    /// `fresh`) only at some vertices: the pairs of `fresh` between two faces none of whose
+    /// vertices moved (their triangles are as they were), and the new pairs involving a
+    /// triangle of a face with a moved vertex, found afresh.
+    fn new_intersections_left(
+        &mut self,
+        topology: &Topology,
+        full: &[DVec3],
+        fresh: &[[u32; 2]],
+        current: &[DVec3],
+    ) -> Vec<[u32; 2]> {
+        let clock = Instant::now();
+        let moved: Vec<bool> = current.iter().zip(full).map(|(c, f)| c != f).collect();
+        let corners = |f: usize| {
+            &topology.face_vertices
+                [topology.face_offsets[f] as usize..topology.face_offsets[f + 1] as usize]
+        };
+        let face_count = topology.face_offsets.len().saturating_sub(1);
+        let changed_face: Vec<bool> = (0..face_count)
+            .map(|f| corners(f).iter().any(|&v| moved[v as usize]))
+            .collect();
+        // Every corner of a changed face, so each triangle of such a face is in the focus.
+        let mut changed = vec![false; current.len()];
+        for f in (0..face_count).filter(|&f| changed_face[f]) {
+            for &v in corners(f) {
+                changed[v as usize] = true;
+            }
+        }
+        let untouched = |f: u32| !changed_face[f as usize];
+        let mut left: Vec<[u32; 2]> = fresh
+            .iter()
+            .copied()
+            .filter(|&[f, g]| untouched(f) && untouched(g))
+            .collect();
+        let mut near = intersecting_face_pairs_near(topology, current, &changed);
+        near.retain(|p| !self.rest.contains(p));
+        left.extend(near);
+        left.sort_unstable();
+        left.dedup();
+        self.timings.check_ms += clock.elapsed().as_secs_f64() * 1e3;
+        left
     }
 
     /// Vertices within [`FOCUS_RINGS`] rings of the faces of `pairs`, inside the region of

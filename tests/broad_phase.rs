@@ -6,8 +6,8 @@ mod ccd_mesh;
 use std::collections::HashMap;
 
 use deltamush::ccd::broad::{
-    Aabb, Candidates, SweptMesh, focused_candidates, overlapping_triangle_pairs, shares_vertex,
-    swept_candidates, triangle_edges,
+    Aabb, Candidates, SweptMesh, focused_candidates, focused_triangle_pairs,
+    overlapping_triangle_pairs, shares_vertex, swept_candidates, triangle_edges,
 };
 use deltamush::ccd::narrow::{CcdOptions, edge_edge_ccd, vertex_face_ccd};
 use glam::DVec3;
@@ -167,6 +167,13 @@ fn static_triangle_pairs_equal_brute_force() {
     }
     assert!(!slow.is_empty());
     assert_eq!(fast, slow);
+    let focus: Vec<bool> = (0..start.len()).map(|v| v % 11 == 0).collect();
+    let mut focused = focused_triangle_pairs(&start, &tris, 0.01, &focus);
+    focused.sort_unstable();
+    let touches = |t: u32| tris[t as usize].iter().any(|&v| focus[v as usize]);
+    slow.retain(|&[a, b]| touches(a) || touches(b));
+    assert!(!slow.is_empty() && slow.len() < fast.len());
+    assert_eq!(focused, slow);
 }
 
 /// Maps a set of triangle corners (in any order) to the triangle's index.

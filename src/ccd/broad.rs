@@ -435,6 +435,35 @@ pub fn overlapping_triangle_pairs(
     })
 }
 
+/// [`overlapping_triangle_pairs`] restricted to pairs in which a triangle has a vertex
+/// flagged in `focus` (hierarchy over those triangles, every triangle queries it).
+pub fn focused_triangle_pairs(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    margin: f64,
+    focus: &[bool],
+) -> Vec<[u32; 2]> {
+    let mesh = SweptMesh {
+        start: positions,
+        end: positions,
+        triangles,
+        edges: &[],
+    };
+    let in_focus = |t: &[u32; 3]| t.iter().any(|&v| focus[v as usize]);
+    let boxes = mesh.triangle_boxes(margin);
+    let tree = FocusTree::new(&boxes, |t| in_focus(&triangles[t]));
+    collect_pairs(triangles.len(), |a, out| {
+        let ta = &triangles[a as usize];
+        let a_in_focus = in_focus(ta);
+        tree.query(&boxes[a as usize], |b| {
+            // Both in focus: found from both sides, reported once (a < b).
+            if (!a_in_focus || a < b) && !shares_vertex(ta, &triangles[b as usize]) {
+                out.push([a.min(b), a.max(b)]);
+            }
+        });
+    })
+}
+
 /// Whether two elements (vertex lists) have a vertex in common.
 pub fn shares_vertex(a: &[u32], b: &[u32]) -> bool {
     a.iter().any(|v| b.contains(v))
