@@ -53,6 +53,25 @@ std::string extension_of(const std::string& path) {
     return ext;
 }
 
+/// Throws unless a PLY file's header is made only of the keywords PLY defines and ends with
+/// `end_header`: OpenMesh 9's PLY reader loops forever on an unknown header line.
+void check_ply_header(const std::string& path) {
+    static const char* const keywords[] = {"ply",     "format",   "comment",   "obj_info",
+                                           "element", "property", "end_header"};
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    for (int number = 1; number <= 10000 && std::getline(in, line); ++number) {
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        const std::string word = line.substr(0, line.find(' '));
+        if (number == 1 && word != "ply") break;
+        if (std::find(std::begin(keywords), std::end(keywords), word) == std::end(keywords))
+            throw std::runtime_error(path + ": malformed PLY header, line " +
+                                     std::to_string(number) + ": '" + line.substr(0, 60) + "'");
+        if (word == "end_header") return;
+    }
+    throw std::runtime_error(path + ": not a PLY file (no 'ply' ... 'end_header' header)");
+}
+
 /// The text of an OFF file without '#' comment lines (OpenMesh 9's OFF reader returns an
 /// empty mesh, and reports success, when a comment line follows the header).
 std::string off_without_comments(const std::string& path) {
@@ -130,6 +149,7 @@ std::size_t LoadedMesh::face_count(FaceFate fate) const {
 
 LoadedMesh load_mesh(const std::string& path) {
     if (!std::ifstream(path)) throw std::runtime_error(path + ": cannot open file");
+    if (extension_of(path) == ".ply") check_ply_header(path);
     LoadedMesh loaded;
     if (!read_into(loaded, path, ""))
         throw std::runtime_error(path + ": OpenMesh cannot read this file (or a face refers to"

@@ -176,6 +176,9 @@ BAD = {
     # (A PLY whose header has an unknown line after "format" makes OpenMesh 9's reader loop
     # forever, so the garbage file has no PLY magic at all.)
     "bad/garbage.ply": b"this is not a mesh\n\x00\x01\x02",
+    "bad/unknown_header_line.ply": b"ply\nformat ascii 1.0\nthis is not a header\nelement vertex 3\n"
+    b"property float x\nproperty float y\nproperty float z\nelement face 1\n"
+    b"property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
     "bad/truncated.off": b"OFF\n3 1 0\n0 0 0\n1 0 0\n",
     "bad/empty.off": b"OFF\n0 0 0\n",
     "bad/points_only.obj": b"# vertices but no faces\nv 0 0 0\nv 1 0 0\nv 0 1 0\n",

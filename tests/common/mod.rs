@@ -92,7 +92,10 @@ pub fn load_glb(name: &str) -> Character {
     let source = GltfSource::open(&asset(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
     let c = deltamush::gltf_import::Character::load_first(&source)
         .unwrap_or_else(|e| panic!("{name}: {e}"));
-    assert_eq!(c.mesh.influences, 4, "{name}: the tests expect one JOINTS_0/WEIGHTS_0 set");
+    assert_eq!(
+        c.mesh.influences, 4,
+        "{name}: the tests expect one JOINTS_0/WEIGHTS_0 set"
+    );
     Character {
         positions: c.mesh.positions.clone(),
         indices: c.mesh.triangles.clone(),
