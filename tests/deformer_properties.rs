@@ -13,7 +13,7 @@ use proptest::prelude::*;
 
 /// Tubes fine enough for their smoothing: on a coarse tube (3 to 6 segments around) many
 /// iterations shrink the mush onto the axis, its frames then come from a vanishing shape and
-/// rounding dominates; Delta Mush is ill-conditioned there (see the handoff notes).
+/// rounding dominates; Delta Mush is ill-conditioned there (see docs/core.md).
 fn arb_tube() -> impl Strategy<Value = Tube> {
     (4u32..16, 8u32..16, 0.2f32..1.0, 0.0f32..0.8)
         .prop_map(|(rings, segments, radius, blend)| Tube::new(rings, segments, radius, blend))
