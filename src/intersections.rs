@@ -7,8 +7,6 @@
 //! (when they are not coplanar their intersection is a segment on the line where the planes
 //! meet, and its ends lie on edges; when they are coplanar an edge crossing or a contained
 //! edge shows it). Touching counts as intersecting.
-//!
-//! OWNER: sweep helper (issue 4). Interface fixed by the skeleton.
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;

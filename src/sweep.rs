@@ -8,8 +8,6 @@
 //! every change of positions after the mush is a CCD-checked motion from a state free of new
 //! intersections. Pairs already intersecting in the rest mesh are excluded
 //! ([`exclusions`]); pairs in contact in the mush are reported and left out.
-//!
-//! OWNER: sweep helper (issue 4). Interface fixed by the skeleton; the deformer calls it.
 
 pub mod events;
 pub mod exclusions;

@@ -9,8 +9,6 @@
 //!
 //! The static mode ([`overlapping_triangle_pairs`], or a [`SweptMesh`] whose start equals its
 //! end) serves the static self-intersection check.
-//!
-//! OWNER: sweep helper.
 
 use glam::DVec3;
 use rayon::prelude::*;
