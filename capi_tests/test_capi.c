@@ -476,6 +476,63 @@ static void test_rigid_weights_helper(const tube *t) {
                  DM_STATUS_NULL_POINTER);
 }
 
+/* A rigidly weighted tube bent by 135 degrees: plain skinning folds the inside of the joint
+ * through itself. With resolution on, the result must have no intersecting face pair, events
+ * must have been resolved, and the event list, report and delta scales must agree. */
+static void test_collision_resolution(const tube *t) {
+    tube rigid_tube = *t;
+    for (int v = 0; v < VERTS; v++) {
+        float w1 = t->positions[3 * v + 2] >= 1.0f ? 1.0f : 0.0f;
+        rigid_tube.weights[2 * v + 0] = 1.0f - w1;
+        rigid_tube.weights[2 * v + 1] = w1;
+    }
+    float bones[32], out[VERTS * 3], skinned[VERTS * 3];
+    bend_pose(bones, 135.0 * 3.14159265358979 / 180.0);
+    lbs(&rigid_tube, bones, skinned);
+    dm_deformer *d = bound_tube(&rigid_tube, 10, 1);
+    size_t skinned_pairs = 0, result_pairs = 99;
+    CHECK_STATUS(dm_deformer_find_self_intersections(d, skinned, 0, NULL, 0, &skinned_pairs), DM_STATUS_OK);
+    CHECK(skinned_pairs > 0); /* the scene really folds through itself */
+    CHECK_STATUS(dm_deformer_evaluate(d, bones, 2, out, 0), DM_STATUS_OK);
+    CHECK_STATUS(dm_deformer_find_self_intersections(d, out, 0, NULL, 0, &result_pairs), DM_STATUS_OK);
+    dm_collision_report report;
+    report.struct_size = sizeof report;
+    CHECK_STATUS(dm_deformer_collision_report(d, &report), DM_STATUS_OK);
+    printf("collision resolution: skinning %zu pairs, result %zu pairs, %u events, %u frozen, "
+           "min delta scale %g\n", skinned_pairs, result_pairs, report.event_count,
+           report.frozen_vertex_count, report.min_delta_scale);
+    CHECK(result_pairs == 0);
+    CHECK(report.event_count > 0 && report.frozen_vertex_count > 0);
+    CHECK(report.min_delta_scale >= 0.0f && report.min_delta_scale < 1.0f);
+
+    size_t count = 0;
+    CHECK_STATUS(dm_deformer_collisions(d, NULL, 0, &count), DM_STATUS_OK);
+    CHECK(count == report.event_count);
+    dm_collision events[4096];
+    size_t capacity = count < 4096 ? count : 4096;
+    CHECK_STATUS(dm_deformer_collisions(d, events, capacity, &count), DM_STATUS_OK);
+    int valid = 1;
+    for (size_t i = 0; i < capacity; i++) {
+        valid &= events[i].kind == DM_COLLISION_VERTEX_FACE || events[i].kind == DM_COLLISION_EDGE_EDGE;
+        valid &= events[i].time >= 0.0f && events[i].time <= 1.0f;
+        for (int k = 0; k < 4; k++) valid &= events[i].vertices[k] < VERTS;
+    }
+    CHECK(valid);
+    if (count > 1) {
+        CHECK_STATUS(dm_deformer_collisions(d, events, 1, &count), DM_STATUS_BUFFER_TOO_SMALL);
+    }
+    float scales[VERTS];
+    CHECK_STATUS(dm_deformer_delta_scales(d, scales, VERTS), DM_STATUS_OK);
+    float smallest = 1.0f;
+    for (int i = 0; i < VERTS; i++) smallest = scales[i] < smallest ? scales[i] : smallest;
+    CHECK(smallest == report.min_delta_scale);
+    CHECK_STATUS(dm_deformer_delta_scales(NULL, scales, VERTS), DM_STATUS_NULL_POINTER);
+    CHECK_STATUS(dm_deformer_find_self_intersections(d, NULL, 0, NULL, 0, &count), DM_STATUS_NULL_POINTER);
+    CHECK_STATUS(dm_deformer_find_self_intersections(d, out, 0, NULL, 0, NULL), DM_STATUS_NULL_POINTER);
+    CHECK_STATUS(dm_deformer_collisions(d, NULL, 0, NULL), DM_STATUS_NULL_POINTER);
+    dm_deformer_destroy(d);
+}
+
 int main(void) {
     tube *t = malloc(sizeof *t);
     if (!t) return 2;
@@ -492,6 +549,7 @@ int main(void) {
     test_topology_queries(t);
     test_welding();
     test_rigid_weights_helper(t);
+    test_collision_resolution(t);
     free(t);
     return dm_test_summary();
 }

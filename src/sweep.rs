@@ -197,6 +197,9 @@ impl CollisionResolver {
             *out = a as f32;
         }
         report.min_delta_scale = self.delta_scales.iter().copied().fold(1.0, f32::min);
+        // Every event counts, the quality passes' included, so the report agrees with
+        // `collisions()`.
+        report.event_count = self.collisions.len() as u64;
         self.timings.total_ms = clock.elapsed().as_secs_f64() * 1e3;
         report.collision_ms = self.timings.total_ms;
     }
@@ -225,7 +228,6 @@ impl CollisionResolver {
         let mut current: Vec<DVec3> = (0..mush.len())
             .map(|v| point_at(mush[v], full[v], scales[v]))
             .collect();
-        report.event_count = main.events.len() as u64;
         report.frozen_vertex_count = scales.iter().filter(|&&a| a < 1.0).count() as u64;
         report.candidate_pair_count = main.stats.candidate_count;
         report.excluded_pair_count = main.stats.excluded_count;
