@@ -317,15 +317,19 @@ mod tests {
         best
     }
 
-    #[test]
-    fn distances_agree_with_sampling() {
-        let mut seed = 7u64;
-        let mut next = || {
+    /// A deterministic stream of numbers in [-1, 1) (a 64-bit linear congruential generator).
+    fn uniform_in_unit_cube_coordinates(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed = seed
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        }
+    }
+
+    #[test]
+    fn distances_agree_with_sampling() {
+        let mut next = uniform_in_unit_cube_coordinates(7);
         for _ in 0..300 {
             let x = [(); 4].map(|_| DVec3::new(next(), next(), next()));
             for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
@@ -355,13 +359,7 @@ mod tests {
     fn separating_axis_agrees_with_sampled_distances() {
         // Random linear motions: whenever the axis test claims separation, the distance
         // sampled along the motion stays above the contact distance.
-        let mut seed = 11u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut next = uniform_in_unit_cube_coordinates(11);
         let mut claimed = 0;
         for _ in 0..2000 {
             let start = [(); 4].map(|_| DVec3::new(next(), next(), next()));

@@ -13,8 +13,9 @@ use glam::Vec3;
 
 use crate::cli::DeformArgs;
 
-/// Intersecting face pairs of one frame at each stage of the pipeline.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// Intersecting face pairs of one frame at each stage of the pipeline (serialised as the
+/// report's `intersections` object: `skinning`, `delta_mush` and `result` are fixed names).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct StageCounts {
     /// Plain linear blend skinning.
     pub skinning: usize,

@@ -3,34 +3,15 @@
 
 use serde::Serialize;
 
-use crate::evaluate::Frame;
-
-/// Intersecting face pairs of a frame, counted on the welded mesh.
-#[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Intersections {
-    /// After plain linear blend skinning.
-    pub skinning: usize,
-    /// After Delta Mush, before collision resolution.
-    pub delta_mush: usize,
-    /// In the output.
-    pub result: usize,
-    /// Output pairs not already intersecting in the rest mesh.
-    pub result_new: usize,
-    /// Delta Mush pairs not already intersecting in the rest mesh.
-    pub delta_mush_new: usize,
-    /// The smoothed skinned mesh, where collision resolution starts.
-    pub mush: usize,
-    /// Output pairs in neither the rest mesh nor the mush (made by the resolution's motion).
-    pub result_beyond_mush: usize,
-}
+use crate::evaluate::{Frame, StageCounts};
 
 /// One frame of the report.
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct FrameReport {
     /// Animation time in seconds.
     pub time: f64,
-    /// Intersection counts per stage.
-    pub intersections: Intersections,
+    /// Intersecting face pairs per stage, counted on the welded mesh.
+    pub intersections: StageCounts,
     /// Collision events resolved by the sweep.
     pub events: u64,
     /// Wall time of the output deformer's evaluation.
@@ -58,15 +39,7 @@ impl From<&Frame> for FrameReport {
         let r = &frame.report;
         Self {
             time: frame.time,
-            intersections: Intersections {
-                skinning: frame.counts.skinning,
-                delta_mush: frame.counts.delta_mush,
-                result: frame.counts.result,
-                result_new: frame.counts.result_new,
-                delta_mush_new: frame.counts.delta_mush_new,
-                mush: frame.counts.mush,
-                result_beyond_mush: frame.counts.result_beyond_mush,
-            },
+            intersections: frame.counts,
             events: r.event_count,
             milliseconds: frame.milliseconds,
             frozen_vertices: r.frozen_vertex_count,
