@@ -2,11 +2,11 @@
 //! truth): zero false negatives, times of impact never later than the exact ones, and the
 //! mesh-level pairs rebuilt from the PLY frames.
 
+mod ccd_mesh;
 mod common_ccd;
 
 use common_ccd::{
-    Query, QueryFile, all_query_files, data_dir, read_pairs, read_ply_vertices, read_queries,
-    read_toi_hi, toi_file_for,
+    Query, QueryFile, all_query_files, data_dir, read_queries, read_toi_hi, toi_file_for,
 };
 use deltamush::ccd::narrow::{CcdOptions, CcdResult, Primitive, edge_edge_ccd, vertex_face_ccd};
 use glam::DVec3;
@@ -112,14 +112,18 @@ fn toi_files_cover_the_documented_simulation_queries() {
 /// bit-identical to the query file, and checks every pair marked 1 is reported.
 fn check_mesh_scene(scene: &str, step: u32) {
     let dir = data_dir().join("simulation").join(scene);
-    let frame = |s: u32| read_ply_vertices(&dir.join("mesh").join(format!("{s}.ply")));
-    let (x0, x1) = (frame(step), frame(step + 1));
+    let frames = ccd_mesh::load_scene(scene);
+    let (x0, x1) = (&frames.start, &frames.end);
     assert_eq!(x0.len(), x1.len());
-    for (kind, primitive, tag) in [
-        ("vertex-face", Primitive::VertexFace, "vf"),
-        ("edge-edge", Primitive::EdgeEdge, "ee"),
+    for (kind, primitive, tag, pairs) in [
+        (
+            "vertex-face",
+            Primitive::VertexFace,
+            "vf",
+            &frames.vertex_face,
+        ),
+        ("edge-edge", Primitive::EdgeEdge, "ee", &frames.edge_edge),
     ] {
-        let pairs = read_pairs(&dir.join("mesh").join(format!("pairs_{tag}.csv")));
         let file = dir.join(kind).join(format!("{step}{tag}.csv"));
         let expected = read_queries(&file, primitive);
         assert_eq!(pairs.len(), expected.len(), "{scene} {kind}");
@@ -128,11 +132,11 @@ fn check_mesh_scene(scene: &str, step: u32) {
             .zip(&expected)
             .enumerate()
             .filter_map(|(i, ((ids, truth), e))| {
-                let pick = |x: &[DVec3]| ids.map(|k| x[k]);
+                let pick = |x: &[DVec3]| ids.map(|k| x[k as usize]);
                 let q = Query {
                     primitive,
-                    start: pick(&x0),
-                    end: pick(&x1),
+                    start: pick(x0),
+                    end: pick(x1),
                     truth: *truth,
                 };
                 assert_eq!(q, *e, "{scene} {kind} pair {i} differs from its query");

@@ -243,7 +243,17 @@ pub struct SweptMesh<'a> {
     pub edges: &'a [[u32; 2]],
 }
 
-impl SweptMesh<'_> {
+impl<'a> SweptMesh<'a> {
+    /// A mesh that does not move (start = end) and tests no edges: the static mode.
+    pub fn at_rest(positions: &'a [DVec3], triangles: &'a [[u32; 3]]) -> Self {
+        Self {
+            start: positions,
+            end: positions,
+            triangles,
+            edges: &[],
+        }
+    }
+
     /// The box swept by the vertices `ids`, inflated by `margin`.
     fn swept_box(&self, ids: &[u32], margin: f64) -> Aabb {
         let points = ids
@@ -415,12 +425,7 @@ pub fn overlapping_triangle_pairs(
     triangles: &[[u32; 3]],
     margin: f64,
 ) -> Vec<[u32; 2]> {
-    let mesh = SweptMesh {
-        start: positions,
-        end: positions,
-        triangles,
-        edges: &[],
-    };
+    let mesh = SweptMesh::at_rest(positions, triangles);
     let boxes = mesh.triangle_boxes(margin);
     let tree = Bvh::build(&boxes);
     collect_pairs(triangles.len(), |a, out| {
@@ -441,12 +446,7 @@ pub fn focused_triangle_pairs(
     margin: f64,
     focus: &[bool],
 ) -> Vec<[u32; 2]> {
-    let mesh = SweptMesh {
-        start: positions,
-        end: positions,
-        triangles,
-        edges: &[],
-    };
+    let mesh = SweptMesh::at_rest(positions, triangles);
     let in_focus = |t: &[u32; 3]| t.iter().any(|&v| focus[v as usize]);
     let boxes = mesh.triangle_boxes(margin);
     let tree = FocusTree::new(&boxes, |t| in_focus(&triangles[t]));

@@ -1,7 +1,7 @@
 //! Reads the whole-mesh frames of `shared/data/ccd-queries/simulation/<scene>/mesh/`: two
 //! binary little-endian PLY frames (float64 xyz, `uint8` count + `int32` indices) and the
-//! authors' candidate pairs with their ground truth. Shared by tests/broad_phase.rs and
-//! benches/sweep.rs.
+//! authors' candidate pairs with their ground truth. Shared by tests/broad_phase.rs,
+//! tests/ccd_queries.rs and benches/sweep.rs.
 
 #![allow(dead_code)]
 
@@ -83,6 +83,11 @@ fn read_ply(path: &Path) -> (Vec<DVec3>, Vec<[u32; 3]>) {
         .expect("PLY header")
         + marker.len();
     let header = std::str::from_utf8(&bytes[..body]).expect("ASCII header");
+    assert!(
+        header.contains("format binary_little_endian 1.0"),
+        "{}: not a binary little-endian PLY",
+        path.display()
+    );
     let count = |element: &str| -> usize {
         header
             .lines()
