@@ -4,14 +4,13 @@
 
 use std::path::PathBuf;
 
+#[path = "../common/mod.rs"]
+mod common;
+pub use common::{data_dir, max_distance};
+
 use deltamush::gltf_import::Character;
 use glam::{Mat4, Vec3};
 use serde_json::{Value, json};
-
-/// `shared/data` beside the crate (true in the worktrees, the main checkout and CI).
-pub fn data_dir() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data"))
-}
 
 /// Every asset of `shared/data/assets` with its manifest entry.
 pub fn assets() -> Vec<(PathBuf, Value)> {
@@ -45,15 +44,6 @@ pub fn reference_skinning(character: &Character, bones: &[Mat4]) -> Vec<Vec3> {
             sum / total
         })
         .collect()
-}
-
-/// Largest distance between corresponding points.
-pub fn max_distance(a: &[Vec3], b: &[Vec3]) -> f32 {
-    assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(p, q)| p.distance(*q))
-        .fold(0.0, f32::max)
 }
 
 /// Little-endian bytes of the binary chunk, with the views recorded as `(offset, length)`.
