@@ -3,7 +3,9 @@
 //! worst poses of MakeHuman (fists at t = 9 s, hug at t = 7 s), on 1 and 2 threads. Prints a
 //! markdown table of medians over `DM_BENCH_RUNS` runs (default 3).
 //!
-//! `cargo bench --bench sweep_frames` (`DM_BENCH_FILE=... DM_BENCH_TIMES=9,7` to change).
+//! `cargo bench --bench sweep_frames` (`DM_BENCH_FILE=... DM_BENCH_TIMES=9,7` to change;
+//! `DM_BENCH_TOLERANCE`, `DM_BENCH_MAX_ITER` override the CCD settings, `DM_BENCH_STATS=1`
+//! prints the main sweep's counts).
 //! Not criterion: one frame takes far longer than criterion's minimum sample count allows.
 
 #[path = "../tests/character_rig/mod.rs"]
@@ -39,6 +41,9 @@ fn run_once(rig: &mut character_rig::Rig, resolver: &mut CollisionResolver, time
     let mut positions = rig.plain.welded_positions().to_vec();
     let mut report = EvaluationReport::default();
     resolver.resolve(&topology, &mush, &mut positions, &mut report);
+    if std::env::var("DM_BENCH_STATS").is_ok() {
+        eprintln!("{:?}", resolver.last_sweep());
+    }
     let whole = rig.evaluate_ours(&bones);
     Run {
         skinning: plain.skinning_ms,
@@ -71,10 +76,22 @@ fn main() {
             .num_threads(threads)
             .build()
             .unwrap();
-        let settings = Settings {
+        let mut settings = Settings {
             thread_count: threads as u32,
             ..Settings::default()
         };
+        if let Some(t) = std::env::var("DM_BENCH_TOLERANCE")
+            .ok()
+            .and_then(|t| t.parse().ok())
+        {
+            settings.collisions.ccd_tolerance = t;
+        }
+        if let Some(n) = std::env::var("DM_BENCH_MAX_ITER")
+            .ok()
+            .and_then(|t| t.parse().ok())
+        {
+            settings.collisions.ccd_max_iterations = n;
+        }
         let mut rig = character_rig::rig(&file, &settings);
         let mut resolver =
             CollisionResolver::new(rig.plain.topology(), &settings.collisions).expect("resolver");
