@@ -337,11 +337,12 @@ typedef struct dm_collision_report {
      */
     uint32_t candidate_pair_count;
     /**
-     * Pairs excluded because they already intersect in the rest mesh.
+     * Candidates excluded because every face pair they could change intersects at rest.
      */
     uint32_t excluded_pair_count;
     /**
-     * Pairs already in contact in the mush (the mush itself intersects there).
+     * Pairs in contact in the mush, closer than a sixteenth of the minimum separation:
+     * their vertices keep the mush position (delta scale 0).
      */
     uint32_t mush_contact_count;
     /**

@@ -30,9 +30,10 @@ pub struct EvaluationReport {
     pub min_delta_scale: f32,
     /// Candidate pairs from the broad phase.
     pub candidate_pair_count: u64,
-    /// Pairs excluded because they already intersect in the rest mesh.
+    /// Candidates excluded because every face pair they could change intersects at rest.
     pub excluded_pair_count: u64,
-    /// Pairs already in contact in the mush (t = 0): the mush itself intersects there.
+    /// Pairs in contact in the mush (t = 0), closer than a sixteenth of the minimum
+    /// separation: their vertices keep the mush position (delta scale 0).
     pub mush_contact_count: u64,
     /// Milliseconds spent skinning.
     pub skinning_ms: f64,

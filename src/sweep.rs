@@ -54,9 +54,9 @@ pub struct Collision {
 pub struct ResolveTimings {
     /// Broad phase.
     pub broad_ms: f64,
-    /// Initial narrow phase over all candidates (parallel).
+    /// Classification of every candidate by distance bounds (parallel).
     pub narrow_ms: f64,
-    /// Event loop: freezing and recomputation.
+    /// Event loop: freezing, recomputation and every narrow-phase query.
     pub event_ms: f64,
     /// Quality targets (delta-scale and tangential smoothing), sweeps excluded.
     pub quality_ms: f64,
@@ -153,10 +153,10 @@ impl CollisionResolver {
     ///
     /// A full Delta Mush result with no intersecting face pair beyond the rest mesh's (exact
     /// static check) is returned as it is. Otherwise the sweep runs on the vertices within
-    /// [`FOCUS_RINGS`] rings of the new intersections; if its result still has a new pair
-    /// while the mush has none, the sweep runs again on the whole region of interest (which
-    /// then guarantees no new pair). When the mush itself has new pairs no delta scaling can
-    /// remove them, and the focused result is kept.
+    /// [`FOCUS_RINGS`] rings of the new intersections; if its result has a new pair that the
+    /// mush does not have, the sweep runs again on the whole region of interest, which then
+    /// adds no pair beyond those of the rest mesh and the mush. The mush's own new pairs no
+    /// delta scaling can remove: they are kept, not hidden.
     pub fn resolve(
         &mut self,
         topology: &Topology,
@@ -183,7 +183,7 @@ impl CollisionResolver {
             let mut current =
                 self.resolve_within(topology, &mush, &full, Some(focus), &mut scales, report);
             let left = self.new_intersections_left(topology, &full, &fresh, &current);
-            if !left.is_empty() && self.new_intersections(topology, &mush).is_empty() {
+            if !left.is_empty() && !self.all_in_mush(topology, &mush, &left) {
                 self.timings.widened = true;
                 self.collisions.clear();
                 let roi = self.roi.clone();
@@ -239,6 +239,12 @@ impl CollisionResolver {
             self.smooth_tangentially(topology, scales, &mut current);
         }
         current
+    }
+
+    /// Whether every pair of `pairs` (sorted) also intersects in the mush.
+    fn all_in_mush(&mut self, topology: &Topology, mush: &[DVec3], pairs: &[[u32; 2]]) -> bool {
+        let in_mush = self.new_intersections(topology, mush);
+        pairs.iter().all(|p| in_mush.binary_search(p).is_ok())
     }
 
     /// Face pairs intersecting at `points` that do not intersect in the rest mesh.

@@ -1,7 +1,8 @@
 //! The resolver on the real characters over their animations (the manifest's sample
 //! times): per frame, intersecting face pairs of plain skinning, plain Delta Mush, the mush
-//! and ours. Ours must add no pair beyond those of the rest mesh on every frame whose mush
-//! adds none; frames whose mush already intersects are printed, not hidden.
+//! and ours. Ours must add no pair beyond those of the rest mesh and the mush on every frame
+//! (so none beyond the rest mesh's where the mush adds none); frames whose mush already
+//! intersects are printed, not hidden.
 //!
 //! The 53k-vertex MakeHuman runs in `benches/sweep.rs` (and in the ignored test below).
 //! Print the table: `cargo test --release --test sweep_characters -- --nocapture --include-ignored`.
@@ -53,6 +54,10 @@ fn check_character(file: &str) {
                 "{file} {name} t={time}: the mush adds no pair, ours must not either"
             );
         }
+        assert_eq!(
+            f.ours_beyond, 0,
+            "{file} {name} t={time}: ours has pairs in neither the rest mesh nor the mush"
+        );
         assert!(f.min_scale >= 0.0 && f.min_scale <= 1.0);
     }
     println!("{file}: {clean_frames} frames with a clean mush");

@@ -176,7 +176,8 @@ fn a_mush_that_already_intersects_is_reported_not_frozen() {
 
 #[test]
 fn pairs_intersecting_in_the_rest_mesh_are_excluded() {
-    // Rest: B crosses A (an artist's overlap); the motion pushes B further through A.
+    // Rest: B crosses A (an artist's overlap); the motion pushes B further through A, which
+    // moves the crossing onto faces that did not meet at rest.
     let (flat, indices, count_a) = two_sheets(0.0);
     let rest: Vec<Vec3> = flat
         .iter()
@@ -190,13 +191,27 @@ fn pairs_intersecting_in_the_rest_mesh_are_excluded() {
         })
         .collect();
     let topology = topology_of(&rest, &indices);
-    assert!(!find_self_intersections(&topology, &rest).is_empty());
+    let rest_pairs = find_self_intersections(&topology, &rest);
+    assert!(!rest_pairs.is_empty());
     let full = moved(&rest, count_a, -0.1);
-    let (_, report, resolver) = resolve(&topology, &CollisionSettings::default(), &rest, &full);
+    let full_pairs = find_self_intersections(&topology, &full);
+    assert!(
+        full_pairs.iter().any(|p| !rest_pairs.contains(p)),
+        "the unresolved motion adds pairs"
+    );
+    let (out, report, resolver) = resolve(&topology, &CollisionSettings::default(), &rest, &full);
     assert!(resolver.rest_intersection_count() > 0);
+    // Candidates inside the overlap (all their face pairs overlap at rest) are left alone ...
     assert!(report.excluded_pair_count > 0, "{report:?}");
-    // The overlap is not a reason to freeze: only vertices near the crossing stop, and B's
-    // far side keeps (nearly, after scale smoothing) its whole delta.
+    // ... but the overlap does not spread to new faces.
+    let out_pairs = find_self_intersections(&topology, &out);
+    let added: Vec<_> = out_pairs
+        .iter()
+        .filter(|p| !rest_pairs.contains(p))
+        .collect();
+    assert!(added.is_empty(), "pairs beyond the rest overlap: {added:?}");
+    // Only vertices near the crossing stop; B's far side keeps most of its delta (scale
+    // smoothing fades the stop out over a few rings).
     assert!(
         report.frozen_vertex_count * 4 < rest.len() as u64,
         "{report:?}"
@@ -204,7 +219,7 @@ fn pairs_intersecting_in_the_rest_mesh_are_excluded() {
     let scales = resolver.delta_scales();
     for i in count_a..rest.len() {
         if rest[i].x > 0.75 {
-            assert!(scales[i] > 0.9, "vertex {i} at {}: {}", rest[i], scales[i]);
+            assert!(scales[i] > 0.8, "vertex {i} at {}: {}", rest[i], scales[i]);
         }
     }
 }
@@ -226,4 +241,44 @@ fn a_mask_outside_the_contact_leaves_it_unresolved() {
         ..CollisionSettings::default()
     };
     assert!(CollisionResolver::new(&topology, &wrong).is_err());
+}
+
+#[test]
+fn a_pair_touching_in_the_mush_keeps_its_mush_position() {
+    // B tilted so its left column lies 1e-7 above A (within a sixteenth of the minimum
+    // separation: a contact), pushed down through A.
+    let (flat, indices, count_a) = two_sheets(0.0);
+    let mush: Vec<Vec3> = flat
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            if i >= count_a {
+                Vec3::new(p.x, p.y, (p.x - 0.13) * 0.5 + 1e-7)
+            } else {
+                *p
+            }
+        })
+        .collect();
+    let topology = topology_of(&mush, &indices);
+    assert!(find_self_intersections(&topology, &mush).is_empty());
+    let full = moved(&mush, count_a, -0.05);
+    let (out, report, resolver) = resolve(&topology, &CollisionSettings::default(), &mush, &full);
+    assert!(report.mush_contact_count > 0, "{report:?}");
+    let touching: Vec<usize> = (count_a..mush.len())
+        .filter(|&i| mush[i].z < 1e-6)
+        .collect();
+    assert_eq!(touching.len(), 7, "B's left column");
+    for &i in &touching {
+        assert_eq!(resolver.delta_scales()[i], 0.0, "vertex {i}");
+        assert_eq!(out[i], mush[i], "vertex {i}");
+    }
+    // The rest of B moves as far as it can and nothing passes through A.
+    assert!(report.event_count > 0);
+    assert!(find_self_intersections(&topology, &out).is_empty());
+    assert!(
+        out[count_a..]
+            .iter()
+            .zip(&mush[count_a..])
+            .any(|(o, m)| o != m)
+    );
 }

@@ -302,9 +302,10 @@ pub struct dm_collision_report {
     pub min_delta_scale: f32,
     /// Candidate pairs from the broad phase.
     pub candidate_pair_count: u32,
-    /// Pairs excluded because they already intersect in the rest mesh.
+    /// Candidates excluded because every face pair they could change intersects at rest.
     pub excluded_pair_count: u32,
-    /// Pairs already in contact in the mush (the mush itself intersects there).
+    /// Pairs in contact in the mush, closer than a sixteenth of the minimum separation:
+    /// their vertices keep the mush position (delta scale 0).
     pub mush_contact_count: u32,
     /// Milliseconds spent skinning in the last evaluation.
     pub skinning_ms: f64,

@@ -1,18 +1,25 @@
 //! The event-driven sweep over one linear motion `x_i(t) = start_i + t (end_i - start_i)`,
 //! `t` in `[0, 1]`, in global time.
 //!
-//! One broad phase; a conservative time of impact (TOI) for every candidate, in parallel,
-//! into a priority queue; then, earliest event first: freeze the event's vertices at its
+//! One broad phase; every candidate classified in parallel by distance bounds (apart for
+//! good, apart under this motion, or apart until a time, where it enters a priority queue and
+//! its narrow phase runs when the sweep gets there); then, earliest first: a bound that comes
+//! up runs the pair's narrow phase and queues its conservative time of impact (TOI), and a
+//! TOI that comes up is an event: freeze the event's vertices at its
 //! time (the CCD's minimum separation keeps them short of contact), and recompute only the
 //! pairs that touch a newly frozen vertex, over the rest of the interval with frozen
 //! vertices standing still. Pairs whose four vertices are all free keep their TOI: their
 //! motion has not changed. A vertex's position at any time stays on its original segment,
 //! so the one broad phase covers every later motion.
 //!
-//! Pairs already within the minimum separation at the start are retried with a smaller
-//! separation (a quarter, then zero); a pair touching at the start with zero separation is
-//! in contact at `t = 0` (the start state intersects there): it is counted and left out,
-//! rather than freezing its region at the start.
+//! A pair already within the contact distance of the minimum separation at the start is
+//! swept with a smaller separation (a quarter, else a sixteenth), the largest it is provably
+//! outside of (Euclidean distance above `sqrt(3)` times it). A pair closer than that is a
+//! contact: it is counted, and its own vertices freeze at `t = 0` (an event at time 0), so
+//! it never moves; the rest of its region moves on, checked against it as usual. Sweeping
+//! such a pair with zero separation instead would let it end arbitrarily close, where
+//! rounding the result to `f32` can make it cross: on MakeHuman that produced face pairs
+//! intersecting in neither the start state nor the rest mesh.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -23,9 +30,11 @@ use rayon::prelude::*;
 
 use crate::ccd::broad::SweptMesh;
 use crate::ccd::narrow::CcdOptions;
-use crate::sweep::Collision;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
-use crate::sweep::separation::{apart_during, contact_free_until, provably_apart};
+use crate::sweep::separation::{
+    apart_during, contact_free_until, element_distance, provably_apart,
+};
+use crate::sweep::{Collision, CollisionKind};
 
 /// Distances and CCD limits of one sweep, in the units of the coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,18 +67,20 @@ pub struct SweepStats {
     pub candidate_count: u64,
     /// Candidates the caller excluded ([`Verdict::Exclude`]).
     pub excluded_count: u64,
-    /// Candidates in contact at the start (zero separation, toi 0).
+    /// Candidates in contact at the start (closer than the smallest separation level, a
+    /// sixteenth of the minimum separation): their vertices freeze at `t = 0`.
     pub start_contact_count: u64,
     /// Candidates proved apart by the distance filter, without a narrow phase.
     pub filtered_count: u64,
-    /// Candidates settled by the relative-motion bound for the initial motion (they stay
-    /// live, and are tested again if a vertex freezes).
+    /// Candidates that stay live: apart under the initial motion by a bound, or queued at a
+    /// time before which they provably stay apart (their narrow phase runs lazily).
     pub moving_apart_count: u64,
-    /// Narrow-phase queries run (initial and recomputed).
+    /// Narrow-phase queries run (all in the event loop).
     pub query_count: u64,
     /// Milliseconds in the broad phase.
     pub broad_ms: f64,
-    /// Milliseconds in the initial (parallel) narrow phase.
+    /// Milliseconds classifying every candidate by distance bounds (in parallel; no
+    /// narrow-phase query runs there any more).
     pub narrow_ms: f64,
     /// Milliseconds in the event loop (recomputations included).
     pub event_ms: f64,
@@ -88,25 +99,23 @@ pub struct SweepOutcome {
 
 /// Separations tried in turn for a pair already close at the start, as fractions of the
 /// minimum separation.
-const SEPARATION_LEVELS: [f64; 3] = [1.0, 0.25, 0.0];
+const SEPARATION_LEVELS: [f64; 3] = [1.0, 0.25, 0.0625];
 
 /// The initial state of one candidate after the parallel narrow phase.
 #[derive(Clone, Copy, Debug)]
 enum Start {
     /// Never comes into contact, whatever later freezing does: dropped.
     Apart,
-    /// In contact at the start with zero separation: dropped and counted.
+    /// Within the smallest separation level at the start: counted, and frozen at `t = 0`.
     Contact,
     /// Excluded by the caller: dropped and counted.
     Excluded,
     /// Not resolved here: dropped.
     Ignored,
-    /// Swept with this separation; `next` is its first queue entry, if any; `queried` is
-    /// false when the bounds settled it without a narrow phase.
+    /// Swept with this separation; `next` is its first queue entry, if any.
     Live {
         separation: f64,
         next: Option<Pending>,
-        queried: bool,
     },
 }
 
@@ -217,8 +226,7 @@ fn count_starts(starts: &[Start], stats: &mut SweepStats) {
             Start::Apart => stats.filtered_count += 1,
             Start::Contact => stats.start_contact_count += 1,
             Start::Excluded => stats.excluded_count += 1,
-            Start::Live { queried: true, .. } => stats.query_count += 1,
-            Start::Live { queried: false, .. } => stats.moving_apart_count += 1,
+            Start::Live { .. } => stats.moving_apart_count += 1,
             Start::Ignored => {}
         }
     }
@@ -254,49 +262,48 @@ fn initial_state(
         Verdict::Keep => {}
     }
     let start = corners(mesh.start, pair);
-    let reach = pair.vertices.map(|v| travel[v as usize]);
-    // An L-infinity separation s is reached no farther than s * sqrt(3) in Euclidean terms.
-    let contact = params.min_separation * 3f64.sqrt();
-    if provably_apart(pair.kind, &start, &reach, contact, params.slack) {
-        return Start::Apart;
-    }
     let end = corners(mesh.end, pair);
-    if apart_during(pair.kind, &start, &end, contact, params.slack) {
-        // Apart under this motion only: it stays live, to be tested again if a vertex freezes.
-        return live(params.min_separation, None, false);
-    }
-    let free = contact_free_until(pair.kind, &start, &end, contact, params.slack);
-    if free > 0.0 {
-        let next = (free < 1.0).then_some(Pending {
-            time: free,
-            exact: false,
-        });
-        return live(params.min_separation, next, false);
-    }
-    for level in SEPARATION_LEVELS {
-        let separation = params.min_separation * level;
-        let result = pair.ccd(start, end, &options(params, separation));
-        if !result.hit {
-            return live(separation, None, true);
-        }
-        if result.toi > 0.0 {
-            let next = Pending {
-                time: result.toi,
-                exact: true,
-            };
-            return live(separation, Some(next), true);
-        }
-    }
-    Start::Contact
+    let reach = pair.vertices.map(|v| travel[v as usize]);
+    let distance = element_distance(pair.kind, &start);
+    // The largest separation level the pair is provably outside of at the start: an
+    // L-infinity separation s is reached no farther than s * sqrt(3) in Euclidean terms.
+    SEPARATION_LEVELS
+        .iter()
+        .map(|level| params.min_separation * level)
+        .find(|separation| distance > separation * 3f64.sqrt() + params.slack)
+        .map_or(Start::Contact, |separation| {
+            bounded_state(pair.kind, &start, &end, &reach, separation, params.slack)
+        })
 }
 
-/// A [`Start::Live`].
-fn live(separation: f64, next: Option<Pending>, queried: bool) -> Start {
-    Start::Live {
-        separation,
-        next,
-        queried,
+/// The state of a pair farther than the contact distance of `separation` at the start, from
+/// the distance bounds alone: apart for good, apart for this motion, or apart until the time
+/// the relative-motion bound gives (its narrow phase runs when the sweep gets there).
+fn bounded_state(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    reach: &[f64; 4],
+    separation: f64,
+    slack: f64,
+) -> Start {
+    let contact = separation * 3f64.sqrt();
+    if provably_apart(kind, start, reach, contact, slack) {
+        return Start::Apart;
     }
+    if apart_during(kind, start, end, contact, slack) {
+        // Apart under this motion only: it stays live, to be tested again if a vertex freezes.
+        return Start::Live {
+            separation,
+            next: None,
+        };
+    }
+    let free = contact_free_until(kind, start, end, contact, slack);
+    let next = (free < 1.0).then_some(Pending {
+        time: free,
+        exact: false,
+    });
+    Start::Live { separation, next }
 }
 
 /// The mutable state of the event loop.
@@ -332,6 +339,15 @@ impl<'a> EventLoop<'a> {
         let mut heap = BinaryHeap::new();
         let mut separation = vec![f64::NAN; pairs.len()];
         for (index, start) in starts.iter().enumerate() {
+            if matches!(start, Start::Contact) {
+                // An event at time 0: its vertices freeze before the motion begins.
+                heap.push(Entry {
+                    time: 0.0,
+                    exact: true,
+                    pair: index as u32,
+                    version: 0,
+                });
+            }
             if let Start::Live {
                 separation: s,
                 next,

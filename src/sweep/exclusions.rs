@@ -1,6 +1,14 @@
 //! Pairs the sweep leaves alone because their faces already intersect in the rest mesh
 //! (artists' overlaps in tight creases, separate meshes meeting at a seam): resolving them
 //! would freeze those regions on every frame.
+//!
+//! A vertex-face or edge-edge contact can change whether two faces intersect only for the
+//! faces that contain its two elements (the vertex's faces and the triangle's face; the faces
+//! of either edge). A candidate is excluded only when every one of those face pairs already
+//! intersects in the rest mesh, so letting it pass can reshape rest overlaps but never add a
+//! pair outside them. (Excluding a candidate when just one of those face pairs overlapped at
+//! rest let a vertex of a seam pass through a triangle its other faces had never met: new
+//! pairs on BCN_Epileptic.)
 
 use std::collections::HashSet;
 
@@ -74,7 +82,8 @@ impl RestOverlaps {
         self.face_pairs.contains(pair)
     }
 
-    /// Whether the candidate lies between two faces that intersect in the rest mesh.
+    /// Whether every face pair the candidate's contact could change intersects in the rest
+    /// mesh (the faces containing its first element against those containing its second).
     pub fn excludes(&self, pair: &Pair) -> bool {
         if self.face_pairs.is_empty() || !pair.vertices.iter().all(|&v| self.touched[v as usize]) {
             return false;
@@ -85,10 +94,10 @@ impl RestOverlaps {
             CollisionKind::EdgeEdge => (&v[..2], &v[2..]),
         };
         let faces_b = self.faces_of(b);
-        self.faces_of(a).iter().any(|&f| {
+        self.faces_of(a).iter().all(|&f| {
             faces_b
                 .iter()
-                .any(|&g| self.face_pairs.contains(&[f.min(g), f.max(g)]))
+                .all(|&g| self.face_pairs.contains(&[f.min(g), f.max(g)]))
         })
     }
 

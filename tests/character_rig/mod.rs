@@ -137,6 +137,8 @@ pub struct FrameFigures {
     pub ours: usize,
     /// Of ours, not present in the rest mesh.
     pub ours_new: usize,
+    /// Of ours, present in neither the rest mesh nor the mush.
+    pub ours_beyond: usize,
     /// Events of the sweep (all passes).
     pub events: u64,
     /// Vertices frozen.
@@ -215,6 +217,10 @@ impl Rig {
         let ours_pairs = count(&ours);
         figures.ours = ours_pairs.len();
         figures.ours_new = new_pairs(&ours_pairs, &self.rest_pairs);
+        figures.ours_beyond = ours_pairs
+            .iter()
+            .filter(|p| self.rest_pairs.binary_search(p).is_err() && mush.binary_search(p).is_err())
+            .count();
         let report = *self.ours.report();
         figures.events = report.event_count;
         figures.frozen = report.frozen_vertex_count;
