@@ -31,9 +31,7 @@ use rayon::prelude::*;
 use crate::ccd::broad::SweptMesh;
 use crate::ccd::narrow::CcdOptions;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
-use crate::sweep::separation::{
-    apart_during, contact_free_until, element_distance, provably_apart,
-};
+use crate::sweep::separation::{contact_free_time, element_distance, provably_apart};
 use crate::sweep::{Collision, CollisionKind};
 
 /// Distances and CCD limits of one sweep, in the units of the coordinates.
@@ -101,7 +99,13 @@ pub struct SweepOutcome {
 /// minimum separation.
 const SEPARATION_LEVELS: [f64; 3] = [1.0, 0.25, 0.0625];
 
-/// The initial state of one candidate after the parallel narrow phase.
+/// The smallest step of global time a distance bound must gain for a pair to wait for it;
+/// below it the narrow phase runs. Conservative advancement slows to a crawl as a pair closes
+/// in, where the narrow phase is quick to decide; the step also caps the bounds one pair can
+/// go through between two replans at 64.
+const MIN_BOUND_STEP: f64 = 1.0 / 64.0;
+
+/// The initial state of one candidate after the parallel classification.
 #[derive(Clone, Copy, Debug)]
 enum Start {
     /// Never comes into contact, whatever later freezing does: dropped.
@@ -272,8 +276,19 @@ fn initial_state(
         .map(|level| params.min_separation * level)
         .find(|separation| distance > separation * 3f64.sqrt() + params.slack)
         .map_or(Start::Contact, |separation| {
-            bounded_state(pair.kind, &start, &end, &reach, separation, params.slack)
+            let gap = Gap {
+                distance,
+                reach: &reach,
+            };
+            bounded_state(pair.kind, &start, &end, gap, separation, params.slack)
         })
+}
+
+/// A pair's distance at the start and how far each of its corners travels.
+#[derive(Clone, Copy)]
+struct Gap<'a> {
+    distance: f64,
+    reach: &'a [f64; 4],
 }
 
 /// The state of a pair farther than the contact distance of `separation` at the start, from
@@ -283,22 +298,17 @@ fn bounded_state(
     kind: CollisionKind,
     start: &[DVec3; 4],
     end: &[DVec3; 4],
-    reach: &[f64; 4],
+    gap: Gap<'_>,
     separation: f64,
     slack: f64,
 ) -> Start {
     let contact = separation * 3f64.sqrt();
-    if provably_apart(kind, start, reach, contact, slack) {
+    if provably_apart(kind, gap.distance, gap.reach, contact, slack) {
         return Start::Apart;
     }
-    if apart_during(kind, start, end, contact, slack) {
-        // Apart under this motion only: it stays live, to be tested again if a vertex freezes.
-        return Start::Live {
-            separation,
-            next: None,
-        };
-    }
-    let free = contact_free_until(kind, start, end, contact, slack);
+    // Infinity (apart under this motion only) leaves it live without a queue entry, to be
+    // tested again if a vertex freezes.
+    let free = contact_free_time(kind, start, end, contact, slack);
     let next = (free < 1.0).then_some(Pending {
         time: free,
         exact: false,
@@ -431,15 +441,20 @@ impl<'a> EventLoop<'a> {
             .map(|&index| self.replan(index, time))
             .collect();
         for (&index, plan) in touched.iter().zip(plans) {
-            match plan {
-                Plan::Idle => {}
-                Plan::Bound(at) => self.push(index, at, false),
-                Plan::Hit(at) => {
-                    self.queries += 1;
-                    self.push(index, at, true);
-                }
-                Plan::Miss => self.queries += 1,
+            self.follow(index, plan);
+        }
+    }
+
+    /// Queues what `plan` says pair `index` does next.
+    fn follow(&mut self, index: u32, plan: Plan) {
+        match plan {
+            Plan::Idle => {}
+            Plan::Bound(at) => self.push(index, at, false),
+            Plan::Hit(at) => {
+                self.queries += 1;
+                self.push(index, at, true);
             }
+            Plan::Miss => self.queries += 1,
         }
     }
 
@@ -459,13 +474,10 @@ impl<'a> EventLoop<'a> {
         let end = pair.vertices.map(|v| self.position(v, 1.0));
         let separation = self.separation[i];
         let contact = separation * 3f64.sqrt();
-        if apart_during(pair.kind, &start, &end, contact, self.params.slack) {
-            return Plan::Idle;
-        }
-        let free = contact_free_until(pair.kind, &start, &end, contact, self.params.slack);
+        let free = contact_free_time(pair.kind, &start, &end, contact, self.params.slack);
         if free >= 1.0 {
             Plan::Idle
-        } else if free > 0.0 {
+        } else if free * remaining >= MIN_BOUND_STEP {
             Plan::Bound(now + free * remaining)
         } else {
             let result = pair.ccd(start, end, &options(self.params, separation));
@@ -477,23 +489,11 @@ impl<'a> EventLoop<'a> {
         }
     }
 
-    /// Runs the narrow phase of pair `index` from global time `from` on (no contact before
-    /// it) and queues its TOI.
-    fn query(&mut self, index: u32, from: f64) {
-        let i = index as usize;
-        let pair = self.pairs[i];
-        let start = pair.vertices.map(|v| self.position(v, from));
-        let end = pair.vertices.map(|v| self.position(v, 1.0));
-        self.queries += 1;
-        let result = pair.ccd(start, end, &options(self.params, self.separation[i]));
-        if result.hit {
-            self.push(index, from + result.toi * (1.0 - from), true);
-        }
-    }
-
-    /// A pair's bound came up: its narrow phase runs now, from the bound's time.
+    /// A pair's bound came up: its distance bounds are taken again from there (conservative
+    /// advancement), and its narrow phase runs only once they stop gaining ground.
     fn refine(&mut self, entry: Entry) {
-        self.query(entry.pair, entry.time.clamp(0.0, 1.0));
+        let plan = self.replan(entry.pair, entry.time.clamp(0.0, 1.0));
+        self.follow(entry.pair, plan);
     }
 
     /// Queues pair `index` at global `time` with its current version.

@@ -1,17 +1,18 @@
-//! A cheap proof that a candidate pair cannot come into contact: the distance between its
-//! two elements at the start, minus how far their vertices travel, stays above the contact
-//! distance. Used to skip the narrow phase for pairs whose vertices barely move.
+//! Cheap proofs that a candidate pair cannot come into contact (or not before some time),
+//! used to skip or postpone its narrow phase.
 //!
-//! Two bounds, both from points of an element being convex combinations of its corners:
+//! The distance bounds follow from points of an element being convex combinations of its
+//! corners:
 //! - [`provably_apart`]: moving every corner of an element by at most `r` moves every point
 //!   of it by at most `r`, so the distance of two elements changes by at most the sum of the
 //!   largest corner displacements. This holds for any motion whose corners stay within those
 //!   distances of their starts (every later, partly frozen, motion of the sweep).
-//! - [`linearly_apart`]: under one linear motion, the gap vector between a point of one
+//! - [`contact_free_time`]: under one linear motion, the gap vector between a point of one
 //!   element and a point of the other moves with a convex combination of the corners'
-//!   *relative* displacements, so the distance changes by at most the largest relative
-//!   displacement. A region moving nearly rigidly passes this test; it holds only for that
-//!   motion, so a pair must be tested again when one of its vertices freezes.
+//!   *relative* displacements, so the distance shrinks at most by the largest relative
+//!   displacement, and at most at that rate over time. A region moving nearly rigidly stays
+//!   apart by this bound; it holds only for that motion, so a pair must be tested again when
+//!   one of its vertices freezes. A separating axis ([`axis_separated`]) is tried as well.
 
 use glam::DVec3;
 
@@ -130,19 +131,26 @@ pub fn closest_between_segments(p0: DVec3, p1: DVec3, q0: DVec3, q1: DVec3) -> (
     .unwrap_or((p0, q0))
 }
 
-/// Distance between the two elements of a pair (`kind`, four corner positions).
-pub fn element_distance(kind: CollisionKind, x: &[DVec3; 4]) -> f64 {
+/// The closest points of the two elements of a pair (`kind`, four corner positions): the
+/// first element's, then the second's.
+pub fn closest_points(kind: CollisionKind, x: &[DVec3; 4]) -> (DVec3, DVec3) {
     match kind {
-        CollisionKind::VertexFace => point_triangle_distance(x[0], x[1], x[2], x[3]),
-        CollisionKind::EdgeEdge => segment_segment_distance(x[0], x[1], x[2], x[3]),
+        CollisionKind::VertexFace => (x[0], closest_on_triangle(x[0], x[1], x[2], x[3])),
+        CollisionKind::EdgeEdge => closest_between_segments(x[0], x[1], x[2], x[3]),
     }
 }
 
-/// Whether a pair at `start` whose corners travel at most `travel[k]` provably never comes
-/// within `contact` (Euclidean) of touching; `slack` absorbs rounding of the distance.
+/// Distance between the two elements of a pair (`kind`, four corner positions).
+pub fn element_distance(kind: CollisionKind, x: &[DVec3; 4]) -> f64 {
+    let (p, q) = closest_points(kind, x);
+    (p - q).length()
+}
+
+/// Whether a pair at `distance` whose corners travel at most `travel[k]` provably never
+/// comes within `contact` (Euclidean) of touching; `slack` absorbs rounding of the distance.
 pub fn provably_apart(
     kind: CollisionKind,
-    start: &[DVec3; 4],
+    distance: f64,
     travel: &[f64; 4],
     contact: f64,
     slack: f64,
@@ -151,7 +159,7 @@ pub fn provably_apart(
         CollisionKind::VertexFace => travel[0] + travel[1].max(travel[2]).max(travel[3]),
         CollisionKind::EdgeEdge => travel[0].max(travel[1]) + travel[2].max(travel[3]),
     };
-    element_distance(kind, start) > reach + contact + slack
+    distance > reach + contact + slack
 }
 
 /// The largest displacement of a corner of one element relative to a corner of the other.
@@ -170,33 +178,30 @@ fn relative_reach(kind: CollisionKind, start: &[DVec3; 4], end: &[DVec3; 4]) -> 
     reach
 }
 
-/// Whether the pair moving linearly from `start` to `end` provably never comes within
-/// `contact` (Euclidean) of touching; `slack` absorbs rounding.
-pub fn linearly_apart(
-    kind: CollisionKind,
-    start: &[DVec3; 4],
-    end: &[DVec3; 4],
-    contact: f64,
-    slack: f64,
-) -> bool {
-    element_distance(kind, start) > relative_reach(kind, start, end) + contact + slack
-}
-
 /// A time in `[0, 1]` of the linear motion from `start` to `end` before which the pair
-/// provably stays farther apart than `contact`: the distance shrinks at most at the largest
-/// relative corner speed. 0 when it may already be in contact, above 1 when never.
-pub fn contact_free_until(
+/// provably stays farther apart than `contact` (Euclidean; `slack` absorbs rounding): 0 when
+/// it may already be in contact, infinity when it stays apart throughout.
+///
+/// Infinity comes from either bound that holds for this motion only: the relative-motion
+/// bound (the distance shrinks at most by the largest relative corner displacement) or a
+/// separating axis ([`axis_separated`]). Otherwise the distance shrinks at most at the
+/// largest relative corner speed, which gives the time. The closest points at the start are
+/// found once and serve both the distance and the axis.
+pub fn contact_free_time(
     kind: CollisionKind,
     start: &[DVec3; 4],
     end: &[DVec3; 4],
     contact: f64,
     slack: f64,
 ) -> f64 {
-    let margin = element_distance(kind, start) - contact - slack;
-    let reach = relative_reach(kind, start, end);
+    let (p, q) = closest_points(kind, start);
+    let margin = (p - q).length() - contact - slack;
     if margin <= 0.0 {
-        0.0
-    } else if reach <= 0.0 {
+        // No axis separates the elements by more than their distance: nothing to prove.
+        return 0.0;
+    }
+    let reach = relative_reach(kind, start, end);
+    if reach < margin || axis_separated(kind, start, end, p - q, contact, slack) {
         f64::INFINITY
     } else {
         margin / reach
@@ -233,18 +238,11 @@ fn side_along(axis: DVec3, kind: CollisionKind, x: &[DVec3; 4], gap: f64) -> i32
     }
 }
 
-/// Directions likely to separate the pair at `x`: the plane normal (triangle, or the cross
-/// product of the edges) and the direction between the closest points.
-fn candidate_axes(kind: CollisionKind, x: &[DVec3; 4]) -> [DVec3; 2] {
+/// The plane normal of the pair at `x`: the triangle's, or the cross product of the edges.
+fn plane_normal(kind: CollisionKind, x: &[DVec3; 4]) -> DVec3 {
     match kind {
-        CollisionKind::VertexFace => [
-            (x[2] - x[1]).cross(x[3] - x[1]),
-            x[0] - closest_on_triangle(x[0], x[1], x[2], x[3]),
-        ],
-        CollisionKind::EdgeEdge => {
-            let (p, q) = closest_between_segments(x[0], x[1], x[2], x[3]);
-            [(x[1] - x[0]).cross(x[3] - x[2]), p - q]
-        }
+        CollisionKind::VertexFace => (x[2] - x[1]).cross(x[3] - x[1]),
+        CollisionKind::EdgeEdge => (x[1] - x[0]).cross(x[3] - x[2]),
     }
 }
 
@@ -252,37 +250,30 @@ fn candidate_axes(kind: CollisionKind, x: &[DVec3; 4]) -> [DVec3; 2] {
 /// linear motion, which proves it separated throughout: along a fixed axis, the lowest point
 /// of an element is the minimum of its corners' linear paths (concave in time) and the
 /// highest the maximum (convex), so the gap between the elements is concave in time and
-/// stays above its smaller end value.
+/// stays above its smaller end value. The axes tried are the plane normals and the
+/// directions between the closest points at both ends; `start_gap` is the latter at the
+/// start (first element's closest point minus the second's).
 pub fn axis_separated(
     kind: CollisionKind,
     start: &[DVec3; 4],
     end: &[DVec3; 4],
+    start_gap: DVec3,
     contact: f64,
     slack: f64,
 ) -> bool {
-    let [n0, d0] = candidate_axes(kind, start);
-    let [n1, d1] = candidate_axes(kind, end);
-    [n0, d0, n1, d1].into_iter().any(|axis| {
+    let separates = |axis: DVec3| {
         let axis = axis.normalize_or_zero();
         if axis == DVec3::ZERO {
             return false;
         }
         let first = side_along(axis, kind, start, contact + slack);
         first != 0 && first == side_along(axis, kind, end, contact + slack)
-    })
-}
-
-/// Whether the pair moving linearly from `start` to `end` is proved apart by any bound that
-/// holds for that motion only ([`linearly_apart`] or [`axis_separated`]).
-pub fn apart_during(
-    kind: CollisionKind,
-    start: &[DVec3; 4],
-    end: &[DVec3; 4],
-    contact: f64,
-    slack: f64,
-) -> bool {
-    axis_separated(kind, start, end, contact, slack)
-        || linearly_apart(kind, start, end, contact, slack)
+    };
+    if separates(plane_normal(kind, start)) || separates(start_gap) {
+        return true;
+    }
+    let (p, q) = closest_points(kind, end);
+    separates(plane_normal(kind, end)) || separates(p - q)
 }
 
 #[cfg(test)]
@@ -346,13 +337,30 @@ mod tests {
         let start = [DVec3::Z, DVec3::ZERO, DVec3::X, DVec3::Y];
         let far = start.map(|p| p + DVec3::new(100.0, -50.0, 3.0));
         let kind = CollisionKind::VertexFace;
-        assert!(linearly_apart(kind, &start, &far, 0.1, 1e-12));
-        assert!(!provably_apart(kind, &start, &[112.0; 4], 0.1, 1e-12));
+        assert_eq!(
+            contact_free_time(kind, &start, &far, 0.1, 1e-12),
+            f64::INFINITY
+        );
+        let distance = element_distance(kind, &start);
+        assert!(!provably_apart(kind, distance, &[112.0; 4], 0.1, 1e-12));
         let mut through = start;
         through[0].z = -1.0;
-        assert!(!linearly_apart(kind, &start, &through, 0.1, 1e-12));
-        assert!(!axis_separated(kind, &start, &through, 0.1, 1e-12));
-        assert!(axis_separated(kind, &start, &far, 0.1, 1e-12));
+        // Through the triangle at t = 0.5 and a relative speed of 2: apart until (1 - 0.1) / 2.
+        let free = contact_free_time(kind, &start, &through, 0.1, 1e-12);
+        assert!((free - 0.45).abs() < 1e-9, "{free}");
+        let gap = |x: &[DVec3; 4]| {
+            let (p, q) = closest_points(kind, x);
+            p - q
+        };
+        assert!(!axis_separated(
+            kind,
+            &start,
+            &through,
+            gap(&start),
+            0.1,
+            1e-12
+        ));
+        assert!(axis_separated(kind, &start, &far, gap(&start), 0.1, 1e-12));
     }
 
     #[test]
@@ -366,12 +374,13 @@ mod tests {
             let end: [DVec3; 4] =
                 std::array::from_fn(|k| start[k] + DVec3::new(next(), next(), next()) * 0.5);
             for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
-                if !apart_during(kind, &start, &end, 0.05, 0.0) {
+                let free = contact_free_time(kind, &start, &end, 0.05, 0.0);
+                if free == 0.0 {
                     continue;
                 }
                 claimed += 1;
                 for step in 0..=100 {
-                    let t = step as f64 / 100.0;
+                    let t = step as f64 / 100.0 * free.min(1.0);
                     let x: [DVec3; 4] = std::array::from_fn(|k| start[k].lerp(end[k], t));
                     assert!(element_distance(kind, &x) > 0.05, "{kind:?} t={t}");
                 }
