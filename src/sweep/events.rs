@@ -31,7 +31,7 @@ use rayon::prelude::*;
 use crate::ccd::broad::SweptMesh;
 use crate::ccd::narrow::CcdOptions;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
-use crate::sweep::separation::{contact_free_time, element_distance, provably_apart};
+use crate::sweep::separation::{closest_points, contact_free_time_from, provably_apart};
 use crate::sweep::{Collision, CollisionKind};
 
 /// Distances and CCD limits of one sweep, in the units of the coordinates.
@@ -135,8 +135,11 @@ struct Pending {
 /// What a recomputed pair does next.
 #[derive(Clone, Copy, Debug)]
 enum Plan {
-    /// Nothing: frozen, or proved apart for the rest of the motion.
+    /// Nothing now: proved apart for the rest of the current motion.
     Idle,
+    /// Nothing ever again: frozen, or apart however its vertices freeze from now on (it is
+    /// no longer recomputed).
+    Retired,
     /// Apart until this global time, where its narrow phase will run.
     Bound(f64),
     /// The narrow phase ran and found this conservative TOI.
@@ -268,7 +271,8 @@ fn initial_state(
     let start = corners(mesh.start, pair);
     let end = corners(mesh.end, pair);
     let reach = pair.vertices.map(|v| travel[v as usize]);
-    let distance = element_distance(pair.kind, &start);
+    let (p, q) = closest_points(pair.kind, &start);
+    let distance = (p - q).length();
     // The largest separation level the pair is provably outside of at the start: an
     // L-infinity separation s is reached no farther than s * sqrt(3) in Euclidean terms.
     SEPARATION_LEVELS
@@ -277,17 +281,18 @@ fn initial_state(
         .find(|separation| distance > separation * 3f64.sqrt() + params.slack)
         .map_or(Start::Contact, |separation| {
             let gap = Gap {
-                distance,
+                vector: p - q,
                 reach: &reach,
             };
             bounded_state(pair.kind, &start, &end, gap, separation, params.slack)
         })
 }
 
-/// A pair's distance at the start and how far each of its corners travels.
+/// A pair's gap at the start (first element's closest point minus the second's) and how
+/// far each of its corners travels.
 #[derive(Clone, Copy)]
 struct Gap<'a> {
-    distance: f64,
+    vector: DVec3,
     reach: &'a [f64; 4],
 }
 
@@ -303,12 +308,12 @@ fn bounded_state(
     slack: f64,
 ) -> Start {
     let contact = separation * 3f64.sqrt();
-    if provably_apart(kind, gap.distance, gap.reach, contact, slack) {
+    if provably_apart(kind, gap.vector.length(), gap.reach, contact, slack) {
         return Start::Apart;
     }
     // Infinity (apart under this motion only) leaves it live without a queue entry, to be
     // tested again if a vertex freezes.
-    let free = contact_free_time(kind, start, end, contact, slack);
+    let free = contact_free_time_from(kind, start, end, gap.vector, contact, slack);
     let next = (free < 1.0).then_some(Pending {
         time: free,
         exact: false,
@@ -326,6 +331,8 @@ struct EventLoop<'a> {
     version: Vec<u32>,
     /// Last event that recomputed each pair (dedupes pairs touching several new vertices).
     stamp: Vec<u32>,
+    /// Pairs never to be recomputed ([`Plan::Retired`]).
+    retired: Vec<bool>,
     adjacency: VertexPairs,
     heap: BinaryHeap<Entry>,
     /// Global time each vertex froze at (infinity = free).
@@ -382,6 +389,7 @@ impl<'a> EventLoop<'a> {
             separation,
             version: vec![0; pairs.len()],
             stamp: vec![u32::MAX; pairs.len()],
+            retired: vec![false; pairs.len()],
             adjacency: VertexPairs::build(mesh.start.len(), pairs, &live),
             heap,
             stop: vec![f64::INFINITY; mesh.start.len()],
@@ -428,7 +436,7 @@ impl<'a> EventLoop<'a> {
         let mut touched = Vec::new();
         for &v in &newly {
             for &index in self.adjacency.of(v) {
-                if self.stamp[index as usize] != event {
+                if self.stamp[index as usize] != event && !self.retired[index as usize] {
                     self.stamp[index as usize] = event;
                     self.version[index as usize] += 1;
                     touched.push(index);
@@ -449,6 +457,7 @@ impl<'a> EventLoop<'a> {
     fn follow(&mut self, index: u32, plan: Plan) {
         match plan {
             Plan::Idle => {}
+            Plan::Retired => self.retired[index as usize] = true,
             Plan::Bound(at) => self.push(index, at, false),
             Plan::Hit(at) => {
                 self.queries += 1;
@@ -468,13 +477,20 @@ impl<'a> EventLoop<'a> {
             .all(|&v| self.stop[v as usize].is_finite());
         let remaining = 1.0 - now;
         if all_frozen || remaining <= 0.0 {
-            return Plan::Idle; // Nothing of it moves any more.
+            return Plan::Retired; // Nothing of it moves any more.
         }
         let start = pair.vertices.map(|v| self.position(v, now));
         let end = pair.vertices.map(|v| self.position(v, 1.0));
         let separation = self.separation[i];
         let contact = separation * 3f64.sqrt();
-        let free = contact_free_time(pair.kind, &start, &end, contact, self.params.slack);
+        let (p, q) = closest_points(pair.kind, &start);
+        // Every later motion keeps each corner on its segment from `start` to `end`.
+        let travel: [f64; 4] = std::array::from_fn(|k| (end[k] - start[k]).length());
+        let slack = self.params.slack;
+        if provably_apart(pair.kind, (p - q).length(), &travel, contact, slack) {
+            return Plan::Retired;
+        }
+        let free = contact_free_time_from(pair.kind, &start, &end, p - q, contact, slack);
         if free >= 1.0 {
             Plan::Idle
         } else if free * remaining >= MIN_BOUND_STEP {

@@ -195,13 +195,26 @@ pub fn contact_free_time(
     slack: f64,
 ) -> f64 {
     let (p, q) = closest_points(kind, start);
-    let margin = (p - q).length() - contact - slack;
+    contact_free_time_from(kind, start, end, p - q, contact, slack)
+}
+
+/// [`contact_free_time`] given `start_gap`, the first element's closest point minus the
+/// second's at the start ([`closest_points`]).
+pub fn contact_free_time_from(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    start_gap: DVec3,
+    contact: f64,
+    slack: f64,
+) -> f64 {
+    let margin = start_gap.length() - contact - slack;
     if margin <= 0.0 {
         // No axis separates the elements by more than their distance: nothing to prove.
         return 0.0;
     }
     let reach = relative_reach(kind, start, end);
-    if reach < margin || axis_separated(kind, start, end, p - q, contact, slack) {
+    if reach < margin || axis_separated(kind, start, end, start_gap, contact, slack) {
         f64::INFINITY
     } else {
         margin / reach
