@@ -241,9 +241,18 @@ impl CollisionResolver {
         current
     }
 
-    /// Whether every pair of `pairs` (sorted) also intersects in the mush.
+    /// Whether every face pair of `pairs` also intersects in the mush (checked around their
+    /// faces only).
     fn all_in_mush(&mut self, topology: &Topology, mush: &[DVec3], pairs: &[[u32; 2]]) -> bool {
-        let in_mush = self.new_intersections(topology, mush);
+        let clock = Instant::now();
+        let mut around = vec![false; topology.vertex_count()];
+        for &f in pairs.iter().flatten() {
+            for &v in topology.face(f as usize) {
+                around[v as usize] = true;
+            }
+        }
+        let in_mush = intersecting_face_pairs_near(topology, mush, &around);
+        self.timings.check_ms += clock.elapsed().as_secs_f64() * 1e3;
         pairs.iter().all(|p| in_mush.binary_search(p).is_ok())
     }
 
@@ -269,11 +278,8 @@ impl CollisionResolver {
     ) -> Vec<[u32; 2]> {
         let clock = Instant::now();
         let moved: Vec<bool> = current.iter().zip(full).map(|(c, f)| c != f).collect();
-        let corners = |f: usize| {
-            &topology.face_vertices
-                [topology.face_offsets[f] as usize..topology.face_offsets[f + 1] as usize]
-        };
-        let face_count = topology.face_offsets.len().saturating_sub(1);
+        let corners = |f: usize| topology.face(f);
+        let face_count = topology.face_count();
         let changed_face: Vec<bool> = (0..face_count)
             .map(|f| corners(f).iter().any(|&v| moved[v as usize]))
             .collect();
@@ -304,9 +310,7 @@ impl CollisionResolver {
     fn region_around(&self, topology: &Topology, pairs: &[[u32; 2]]) -> Vec<bool> {
         let mut region = vec![false; topology.vertex_count()];
         for &f in pairs.iter().flatten() {
-            let f = f as usize;
-            let corners = topology.face_offsets[f] as usize..topology.face_offsets[f + 1] as usize;
-            for &v in &topology.face_vertices[corners] {
+            for &v in topology.face(f as usize) {
                 region[v as usize] = true;
             }
         }
