@@ -4,5 +4,6 @@
 //!   mathematics): never misses a contact, returns a time of impact never later than the true one.
 //! - [`broad`]: swept-box broad phase (BVH) built and queried in parallel.
 
+pub mod box_tree;
 pub mod broad;
 pub mod narrow;

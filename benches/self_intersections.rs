@@ -1,0 +1,184 @@
+//! The full-mesh static self-intersection check on MakeHuman (53,514 welded vertices, about
+//! 107k triangles) posed by plain Delta Mush at the fists pose (t = 9 s), on 1 and 2 threads:
+//! the library's check against the old one (median-split f64 BVH, a root query per triangle,
+//! every candidate decided with the exact predicates; `tests/intersection_reference`) in the
+//! same run, and a table of each one's phases (medians of `DM_BENCH_RUNS` runs, default 9).
+//!
+//! `cargo bench --bench self_intersections` (`DM_BENCH_FILE=... DM_BENCH_TIME=7` to change).
+
+#[path = "../tests/character_rig/mod.rs"]
+mod character_rig;
+#[path = "../tests/intersection_reference/mod.rs"]
+mod intersection_reference;
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use deltamush::ccd::box_tree::BoxTree;
+use deltamush::intersections::intersecting_face_pairs;
+use deltamush::intersections::triangle_tree::{PosedMesh, TriangleTree};
+use deltamush::settings::Settings;
+use deltamush::topology::Topology;
+use glam::{DVec3, Vec3};
+use rayon::ThreadPool;
+
+/// The topology and the welded positions of plain Delta Mush at the chosen pose.
+fn posed() -> (Topology, Vec<DVec3>) {
+    let file = std::env::var("DM_BENCH_FILE")
+        .unwrap_or_else(|_| "MakeHuman_female_game_engine_subdiv1.glb".into());
+    let time: f64 = std::env::var("DM_BENCH_TIME")
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(9.0);
+    let mut rig = character_rig::rig(&file, &Settings::default());
+    let bones = rig.bones(0, time);
+    let mut out = vec![Vec3::ZERO; rig.character.mesh.positions.len()];
+    rig.plain.evaluate(&bones, &mut out).expect("evaluate");
+    let points = rig
+        .plain
+        .welded_positions()
+        .iter()
+        .map(|p| p.as_dvec3())
+        .collect();
+    (rig.plain.topology().clone(), points)
+}
+
+/// Milliseconds since `clock`.
+fn ms(clock: Instant) -> f64 {
+    clock.elapsed().as_secs_f64() * 1e3
+}
+
+/// Median of `values`.
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+/// Phase times (ms) and counts of one run of the old check.
+fn old_phases(topology: &Topology, points: &[DVec3]) -> ([f64; 4], [usize; 2]) {
+    use intersection_reference as old;
+    let clock = Instant::now();
+    let boxes = old::boxes(topology, points);
+    let t_boxes = ms(clock);
+    let clock = Instant::now();
+    let tree = old::tree(&boxes);
+    let t_tree = ms(clock);
+    let clock = Instant::now();
+    let candidates = old::candidates(topology, &boxes, &tree);
+    let t_traverse = ms(clock);
+    let clock = Instant::now();
+    let pairs = old::decide_all(topology, points, &candidates);
+    let t_decide = ms(clock);
+    (
+        [t_boxes, t_tree, t_traverse, t_decide],
+        [candidates.len(), pairs.len()],
+    )
+}
+
+/// Phase times (ms) and counts of one run of the library's check: boxes, tree, entries,
+/// traversal with the decisions, sorting; and apart (not in the total) a traversal that only
+/// counts the candidates.
+fn new_phases(topology: &Topology, points: &[DVec3]) -> ([f64; 6], [usize; 2]) {
+    let clock = Instant::now();
+    let mesh = PosedMesh::new(topology, points);
+    let all: Vec<u32> = (0..topology.triangles.len() as u32).collect();
+    let boxes = mesh.triangle_boxes(&all);
+    let t_boxes = ms(clock);
+    let clock = Instant::now();
+    let tree = BoxTree::build(&boxes);
+    let t_tree = ms(clock);
+    let clock = Instant::now();
+    let tree = TriangleTree::over(&mesh, &all, tree);
+    let t_entries = ms(clock);
+    let clock = Instant::now();
+    let mut pairs = tree.intersecting_pairs(&mesh);
+    let t_decide = ms(clock);
+    let clock = Instant::now();
+    pairs.sort_unstable();
+    pairs.dedup();
+    let t_sort = ms(clock);
+    let clock = Instant::now();
+    let counts = tree.box_tree().self_overlaps(|| 0usize, |n, _, _| *n += 1);
+    let t_count = ms(clock);
+    (
+        [t_boxes, t_tree, t_entries, t_decide, t_sort, t_count],
+        [counts.iter().sum(), pairs.len()],
+    )
+}
+
+/// Prints the phase medians of `runs` runs of `phases` as a table row.
+fn phase_row<const N: usize, const TIMED: usize>(
+    label: &str,
+    runs: usize,
+    pool: &ThreadPool,
+    phases: impl Fn() -> ([f64; N], [usize; 2]) + Sync,
+) {
+    let results: Vec<([f64; N], [usize; 2])> = (0..runs).map(|_| pool.install(&phases)).collect();
+    let cells: Vec<String> = (0..N)
+        .map(|k| format!("{:.2}", median(results.iter().map(|r| r.0[k]).collect())))
+        .collect();
+    let total = median(results.iter().map(|r| r.0[..TIMED].iter().sum()).collect());
+    let [candidates, pairs] = results[0].1;
+    println!(
+        "| {label} | {} | {} | {total:.2} | {} {candidates} | {pairs} |",
+        pool.current_num_threads(),
+        cells[..TIMED].join(" | "),
+        cells[TIMED..]
+            .iter()
+            .map(|c| format!("{c} |"))
+            .collect::<String>()
+    );
+}
+
+fn self_intersections(c: &mut Criterion) {
+    let (topology, points) = posed();
+    let runs: usize = std::env::var("DM_BENCH_RUNS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(9);
+    let pools: Vec<ThreadPool> = [1, 2]
+        .map(|n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+        })
+        .into();
+    println!(
+        "{} welded vertices, {} triangles; phase medians of {runs} runs, ms",
+        points.len(),
+        topology.triangles.len()
+    );
+    println!(
+        "| check | threads | boxes | tree | traversal | decisions | total | candidates | pairs |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for pool in &pools {
+        phase_row::<4, 4>("old", runs, pool, || old_phases(&topology, &points));
+    }
+    println!(
+        "| check | threads | boxes | tree | entries | traversal + decisions | sort | total | counting traversal | candidates | pairs |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for pool in &pools {
+        phase_row::<6, 5>("new", runs, pool, || new_phases(&topology, &points));
+    }
+    let mut group = c.benchmark_group("self_intersections");
+    group.sample_size(10);
+    for pool in &pools {
+        let threads = pool.current_num_threads();
+        group.bench_function(format!("old/{threads}t"), |b| {
+            b.iter(|| {
+                pool.install(|| intersection_reference::face_pairs(&topology, black_box(&points)))
+            })
+        });
+        group.bench_function(format!("new/{threads}t"), |b| {
+            b.iter(|| pool.install(|| intersecting_face_pairs(&topology, black_box(&points))))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, self_intersections);
+criterion_main!(benches);

@@ -1,0 +1,169 @@
+//! Triangles of a mesh in a [`BoxTree`], each with its plane, and the face pairs of those that
+//! intersect: candidates are decided as the traversal finds them (faces sharing a welded
+//! vertex first, then the filtered exact test), so no candidate list is ever stored.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::filter::{FilterScale, Plane, filtered_triangles_intersect};
+use crate::ccd::box_tree::BoxTree;
+use crate::ccd::broad::{Aabb, shares_vertex};
+use crate::topology::Topology;
+
+/// A mesh at some positions, with what every check on it shares.
+#[derive(Clone, Copy, Debug)]
+pub struct PosedMesh<'a> {
+    /// The topology (triangles, faces).
+    pub topology: &'a Topology,
+    /// One position per welded vertex.
+    pub points: &'a [DVec3],
+    /// The floating-point filter's scale for these positions.
+    scale: FilterScale,
+    /// Whether some face has more than three corners (faces can then share a vertex that
+    /// their triangles do not).
+    polygons: bool,
+}
+
+impl<'a> PosedMesh<'a> {
+    /// The mesh `topology` with its welded vertices at `points`.
+    pub fn new(topology: &'a Topology, points: &'a [DVec3]) -> Self {
+        let polygons = topology.face_offsets.windows(2).any(|w| w[1] - w[0] > 3);
+        Self {
+            topology,
+            points,
+            scale: FilterScale::of_points(points),
+            polygons,
+        }
+    }
+
+    /// The corners of triangle `t`.
+    pub fn corners(&self, t: u32) -> [DVec3; 3] {
+        self.corners_of(self.topology.triangles[t as usize])
+    }
+
+    /// The positions of three welded vertices.
+    fn corners_of(&self, [a, b, c]: [u32; 3]) -> [DVec3; 3] {
+        let p = self.points;
+        [p[a as usize], p[b as usize], p[c as usize]]
+    }
+
+    /// The bounding box of triangle `t`.
+    pub fn triangle_box(&self, t: u32) -> Aabb {
+        Aabb::of_points(self.corners(t))
+    }
+
+    /// The bounding boxes of the triangles `ids`.
+    pub fn triangle_boxes(&self, ids: &[u32]) -> Vec<Aabb> {
+        ids.par_iter().map(|&t| self.triangle_box(t)).collect()
+    }
+
+    /// The welded corners of input face `f`.
+    fn face_corners(&self, f: u32) -> &[u32] {
+        let offsets = &self.topology.face_offsets;
+        let f = f as usize;
+        &self.topology.face_vertices[offsets[f] as usize..offsets[f + 1] as usize]
+    }
+
+    /// Whether two triangles are skipped by the check: same face, or faces with a welded
+    /// vertex in common (integer tests only).
+    #[inline]
+    fn related(&self, a: &Entry, b: &Entry) -> bool {
+        // `|` rather than `||`: one branch instead of one per corner pair.
+        let corner = |v: u32| (v == b.vertices[0]) | (v == b.vertices[1]) | (v == b.vertices[2]);
+        let [x, y, z] = a.vertices;
+        (a.face == b.face) | corner(x) | corner(y) | corner(z)
+            || (self.polygons
+                && shares_vertex(self.face_corners(a.face), self.face_corners(b.face)))
+    }
+}
+
+/// What the decision needs of a triangle, stored in leaf order.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    /// Welded corners.
+    vertices: [u32; 3],
+    /// Input face.
+    face: u32,
+}
+
+/// Triangles of a [`PosedMesh`] in a [`BoxTree`], with their corner and face ids in leaf
+/// order.
+#[derive(Clone, Debug)]
+pub struct TriangleTree {
+    tree: BoxTree,
+    entries: Vec<Entry>,
+}
+
+impl TriangleTree {
+    /// The triangles `ids` of `mesh`.
+    pub fn build(mesh: &PosedMesh<'_>, ids: &[u32]) -> Self {
+        Self::over(mesh, ids, BoxTree::build(&mesh.triangle_boxes(ids)))
+    }
+
+    /// The triangles `ids` of `mesh` in `tree`, built over their boxes (item `k` is `ids[k]`).
+    pub fn over(mesh: &PosedMesh<'_>, ids: &[u32], tree: BoxTree) -> Self {
+        let entries = tree
+            .order()
+            .par_iter()
+            .map(|&k| {
+                let t = ids[k as usize] as usize;
+                Entry {
+                    vertices: mesh.topology.triangles[t],
+                    face: mesh.topology.triangle_faces[t],
+                }
+            })
+            .collect();
+        Self { tree, entries }
+    }
+
+    /// The hierarchy (for counting the box-overlap candidates).
+    pub fn box_tree(&self) -> &BoxTree {
+        &self.tree
+    }
+
+    /// Face pairs `[f, g]` (`f < g`, unsorted, maybe repeated) of intersecting triangles of
+    /// this tree, skipping faces that share a welded vertex.
+    pub fn intersecting_pairs(&self, mesh: &PosedMesh<'_>) -> Vec<[u32; 2]> {
+        let found = self.tree.self_overlaps(Vec::new, |out, i, j| {
+            self.decide(self, mesh, i, j, out);
+        });
+        found.concat()
+    }
+
+    /// The pairs of [`TriangleTree::intersecting_pairs`] between a triangle of this tree and
+    /// one of `other`.
+    pub fn intersecting_pairs_with(&self, other: &Self, mesh: &PosedMesh<'_>) -> Vec<[u32; 2]> {
+        let found = self
+            .tree
+            .cross_overlaps(&other.tree, Vec::new, |out, i, j| {
+                self.decide(other, mesh, i, j, out);
+            });
+        found.concat()
+    }
+
+    /// Pushes the face pair of position `i` of this tree and `j` of `other` if they count and
+    /// intersect. Most candidates are neighbours sharing a vertex: that test is inlined into
+    /// the traversal, the geometry is not.
+    #[inline]
+    fn decide(&self, other: &Self, mesh: &PosedMesh<'_>, i: u32, j: u32, out: &mut Vec<[u32; 2]>) {
+        let (a, b) = (&self.entries[i as usize], &other.entries[j as usize]);
+        if !mesh.related(a, b) && intersect(mesh, a, b) {
+            out.push([a.face.min(b.face), a.face.max(b.face)]);
+        }
+    }
+}
+
+/// Whether the triangles of two entries intersect (exactly; see [`filtered_triangles_intersect`]).
+///
+/// Only pairs whose double-precision boxes overlap are asked, as the check always did: the
+/// hierarchy's rounded boxes may add pairs, and the exact test is not to be trusted on those
+/// (on a triangle with coincident corners it can report a far-away triangle as touching).
+#[inline(never)]
+fn intersect(mesh: &PosedMesh<'_>, a: &Entry, b: &Entry) -> bool {
+    let (t, u) = (mesh.corners_of(a.vertices), mesh.corners_of(b.vertices));
+    if !Aabb::of_points(t).overlaps(&Aabb::of_points(u)) {
+        return false;
+    }
+    let (plane_t, plane_u) = (Plane::new(&t), Plane::new(&u));
+    filtered_triangles_intersect((&t, &plane_t), (&u, &plane_u), mesh.scale)
+}

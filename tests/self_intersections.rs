@@ -1,0 +1,249 @@
+//! The static self-intersection check against references: a brute force over every triangle
+//! pair with the exact predicates on random and degenerate meshes (lattice points: coplanar,
+//! touching, duplicated points; tiny, huge and offset coordinates; near-flat triangles; quads),
+//! and the old implementation on real characters at posed frames.
+
+mod character_rig;
+mod intersection_reference;
+
+use deltamush::intersections::{
+    find_self_intersections, intersecting_face_pairs, intersecting_face_pairs_near,
+};
+use deltamush::settings::Settings;
+use deltamush::topology::{FaceList, Topology};
+use glam::{DVec3, Vec3};
+use intersection_reference as reference;
+
+/// A small deterministic generator (tests must not depend on a crate's RNG stream).
+struct Lcg(u64);
+
+impl Lcg {
+    fn unit(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn below(&mut self, n: usize) -> u32 {
+        (self.unit() * n as f64) as u32 % n as u32
+    }
+}
+
+/// A random soup of triangles and some quads over `vertices` vertices, corners near each
+/// other in index space (so faces share vertices, as in a real mesh). Welding is off: the
+/// positions that matter are the ones passed to the check.
+fn random_topology(seed: u64, vertices: usize, faces: usize) -> Topology {
+    let mut rng = Lcg(seed);
+    let (mut sizes, mut indices) = (Vec::new(), Vec::new());
+    for _ in 0..faces {
+        let size = if rng.unit() < 0.2 { 4 } else { 3 };
+        let mut v = rng.below(vertices);
+        for _ in 0..size {
+            indices.push(v);
+            v = (v + 1 + rng.below(6)) % vertices as u32;
+        }
+        sizes.push(size);
+    }
+    // Rest positions in general position, so that no face is flat (flat faces get no triangles).
+    let rest: Vec<Vec3> = cube_points(&mut rng, vertices)
+        .iter()
+        .map(|p| p.as_vec3())
+        .collect();
+    let faces = FaceList {
+        sizes: Some(&sizes),
+        indices: &indices,
+    };
+    let topology = Topology::build(&rest, faces, -1.0).expect("topology");
+    assert!(topology.triangles.len() > faces.sizes.unwrap().len());
+    topology
+}
+
+/// Points on the integer lattice `{0..side}³` (many exact coincidences and coplanarities).
+fn lattice_points(rng: &mut Lcg, count: usize, side: usize) -> Vec<DVec3> {
+    (0..count)
+        .map(|_| {
+            DVec3::new(
+                rng.below(side).into(),
+                rng.below(side).into(),
+                rng.below(side).into(),
+            )
+        })
+        .collect()
+}
+
+/// Uniform points in the unit cube.
+fn cube_points(rng: &mut Lcg, count: usize) -> Vec<DVec3> {
+    (0..count)
+        .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()))
+        .collect()
+}
+
+/// Points within `thickness` of the plane z = x / 3 + y / 7 (nearly coplanar triangles).
+fn slab_points(rng: &mut Lcg, count: usize, thickness: f64) -> Vec<DVec3> {
+    (0..count)
+        .map(|_| {
+            let (x, y) = (rng.unit(), rng.unit());
+            DVec3::new(x, y, x / 3.0 + y / 7.0 + thickness * (rng.unit() - 0.5))
+        })
+        .collect()
+}
+
+/// Asserts that two sorted pair lists are equal, showing a few differences if not.
+fn assert_same_pairs(found: &[[u32; 2]], expected: &[[u32; 2]], label: &str) {
+    if found != expected {
+        let extra: Vec<_> = found
+            .iter()
+            .filter(|p| expected.binary_search(p).is_err())
+            .take(5)
+            .collect();
+        let missed: Vec<_> = expected
+            .iter()
+            .filter(|p| found.binary_search(p).is_err())
+            .take(5)
+            .collect();
+        panic!(
+            "{label}: {} pairs found, {} expected; extra {extra:?}, missed {missed:?}",
+            found.len(),
+            expected.len()
+        );
+    }
+}
+
+/// Asserts that the check and its focused variant equal the brute force at `points`.
+fn assert_equals_brute_force(topology: &Topology, points: &[DVec3], label: &str) -> usize {
+    let expected = reference::brute_force(topology, points);
+    assert_same_pairs(&intersecting_face_pairs(topology, points), &expected, label);
+    let focus: Vec<bool> = (0..points.len()).map(|v| v % 5 == 0).collect();
+    let near = reference::brute_force_near(topology, points, &focus);
+    let found = intersecting_face_pairs_near(topology, points, &focus);
+    assert_same_pairs(&found, &near, &format!("{label}: near"));
+    expected.len()
+}
+
+#[test]
+fn random_meshes_equal_brute_force() {
+    let mut found = 0;
+    for seed in 0..6 {
+        let topology = random_topology(seed, 150, 300);
+        let mut rng = Lcg(100 + seed);
+        let points = cube_points(&mut rng, 150);
+        found += assert_equals_brute_force(&topology, &points, &format!("cube {seed}"));
+        let flat = slab_points(&mut rng, 150, 1e-13);
+        found += assert_equals_brute_force(&topology, &flat, &format!("slab {seed}"));
+    }
+    assert!(found > 1000, "{found}");
+}
+
+#[test]
+fn degenerate_meshes_equal_brute_force() {
+    let mut found = 0;
+    for seed in 0..6 {
+        let topology = random_topology(seed, 120, 260);
+        let mut rng = Lcg(200 + seed);
+        // A 4³ lattice: coincident points, shared edges and planes, touching corners.
+        let lattice = lattice_points(&mut rng, 120, 4);
+        found += assert_equals_brute_force(&topology, &lattice, &format!("lattice {seed}"));
+        // All in one plane.
+        let mut flat = lattice.clone();
+        flat.iter_mut().for_each(|p| p.z = 1.0);
+        found += assert_equals_brute_force(&topology, &flat, &format!("plane {seed}"));
+        // Everything on one line, and everything at one point.
+        let line: Vec<DVec3> = lattice.iter().map(|p| DVec3::splat(p.x)).collect();
+        found += assert_equals_brute_force(&topology, &line, &format!("line {seed}"));
+        let point = vec![DVec3::ONE; lattice.len()];
+        assert_equals_brute_force(&topology, &point, &format!("point {seed}"));
+    }
+    assert!(found > 1000, "{found}");
+}
+
+#[test]
+fn scaled_and_offset_meshes_equal_brute_force() {
+    let topology = random_topology(7, 120, 260);
+    let mut rng = Lcg(300);
+    let lattice = lattice_points(&mut rng, 120, 4);
+    let cube = cube_points(&mut rng, 120);
+    // 2^±k scales (2^320: beyond the floating-point filter's range), and small triangles far
+    // from the origin.
+    for k in [-300, -200, -100, -30, 30, 100, 200, 320] {
+        let scale = 2f64.powi(k);
+        for (name, points) in [("lattice", &lattice), ("cube", &cube)] {
+            let scaled: Vec<DVec3> = points.iter().map(|&p| p * scale).collect();
+            assert_equals_brute_force(&topology, &scaled, &format!("{name} 2^{k}"));
+        }
+    }
+    for offset in [1e3, 1e8, 3e15] {
+        let shifted: Vec<DVec3> = lattice
+            .iter()
+            .map(|&p| p + DVec3::new(offset, -offset, 0.5))
+            .collect();
+        assert_equals_brute_force(&topology, &shifted, &format!("lattice + {offset}"));
+        let shifted: Vec<DVec3> = cube
+            .iter()
+            .map(|&p| p * 1e-3 + DVec3::splat(offset))
+            .collect();
+        assert_equals_brute_force(&topology, &shifted, &format!("cube + {offset}"));
+    }
+}
+
+#[test]
+fn single_precision_entry_point_agrees() {
+    let topology = random_topology(3, 150, 300);
+    let points: Vec<Vec3> = cube_points(&mut Lcg(9), 150)
+        .iter()
+        .map(|p| p.as_vec3())
+        .collect();
+    let doubles: Vec<DVec3> = points.iter().map(|p| p.as_dvec3()).collect();
+    assert_eq!(
+        find_self_intersections(&topology, &points),
+        reference::brute_force(&topology, &doubles)
+    );
+}
+
+/// Posed frames of real characters: `(file, animation, time)`.
+const FRAMES: [(&str, usize, f64); 4] = [
+    ("MakeHuman_female_game_engine_subdiv1.glb", 0, 9.0),
+    ("MakeHuman_female_game_engine_subdiv1.glb", 0, 7.0),
+    ("Fox.glb", 0, 1.71),
+    ("BCN_Epileptic.glb", 0, 1.1),
+];
+
+#[test]
+fn posed_characters_equal_the_old_check() {
+    for (file, animation, time) in FRAMES {
+        let mut rig = character_rig::rig(file, &Settings::default());
+        let bones = rig.bones(animation, time);
+        let mut out = vec![Vec3::ZERO; rig.character.mesh.positions.len()];
+        rig.plain.evaluate(&bones, &mut out).expect("evaluate");
+        let topology = rig.plain.topology().clone();
+        let posed: Vec<DVec3> = rig
+            .plain
+            .welded_positions()
+            .iter()
+            .map(|p| p.as_dvec3())
+            .collect();
+        let mush: Vec<DVec3> = rig
+            .plain
+            .welded_mush()
+            .iter()
+            .map(|p| p.as_dvec3())
+            .collect();
+        for (name, points) in [("posed", &posed), ("mush", &mush)] {
+            let label = format!("{file} t = {time} {name}");
+            let old = reference::face_pairs(&topology, points);
+            assert_same_pairs(&intersecting_face_pairs(&topology, points), &old, &label);
+            // The focus: every vertex of a face in an old pair, and a scattering elsewhere.
+            let mut focus: Vec<bool> = (0..points.len()).map(|v| v % 97 == 0).collect();
+            for &f in old.iter().flatten() {
+                focus[topology.face(f as usize)[0] as usize] = true;
+            }
+            let old_near = reference::face_pairs_near(&topology, points, &focus);
+            let near = intersecting_face_pairs_near(&topology, points, &focus);
+            assert_same_pairs(&near, &old_near, &format!("{label}: near"));
+            if file.starts_with("MakeHuman") {
+                assert!(old.len() > 100, "{label}: {}", old.len());
+            }
+        }
+    }
+}
