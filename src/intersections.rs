@@ -21,6 +21,7 @@ use rayon::prelude::*;
 pub use exact::{segment_meets_triangle, triangles_intersect};
 use triangle_tree::{PosedMesh, TriangleTree};
 
+use crate::ccd::box_tree::{BoxTree, FocusSplit};
 use crate::topology::Topology;
 
 /// Pairs `[f, g]` (`f < g`, input face indices, sorted, unique) of faces of `topology` that
@@ -50,9 +51,9 @@ pub fn intersecting_face_pairs(topology: &Topology, points: &[DVec3]) -> Vec<[u3
 /// `focus` (the pairs that can differ from another state in which only those vertices were
 /// elsewhere).
 ///
-/// The triangles touching the focus go into one hierarchy, the other triangles whose boxes
-/// meet its root box into a second; the first is traversed against itself and the second,
-/// so past one box test per triangle the cost follows the size of the focus region.
+/// The triangles touching the focus go into one hierarchy, the other triangles that may meet
+/// them into a second ([`FocusSplit`]); the first is traversed against itself and the
+/// second, so the cost follows the size of the focus region.
 pub fn intersecting_face_pairs_near(
     topology: &Topology,
     points: &[DVec3],
@@ -65,21 +66,9 @@ pub fn intersecting_face_pairs_near(
             .any(|&v| focus[v as usize])
     };
     let count = topology.triangles.len() as u32;
-    let near: Vec<u32> = (0..count).into_par_iter().filter(|&t| touches(t)).collect();
-    let near_boxes = mesh.triangle_boxes(&near);
-    let reach = near_boxes
-        .iter()
-        .fold(crate::ccd::broad::Aabb::EMPTY, |b, t| b.union(t));
-    let far: Vec<u32> = (0..count)
-        .into_par_iter()
-        .filter(|&t| !touches(t) && mesh.triangle_box(t).overlaps(&reach))
-        .collect();
-    let near_tree = TriangleTree::over(
-        &mesh,
-        &near,
-        crate::ccd::box_tree::BoxTree::build(&near_boxes),
-    );
-    let far_tree = TriangleTree::build(&mesh, &far);
+    let split = FocusSplit::new(count, touches, |t| mesh.triangle_box(t));
+    let near_tree = TriangleTree::over(&mesh, &split.near, BoxTree::build(&split.near_boxes));
+    let far_tree = TriangleTree::build(&mesh, &split.far);
     let (mut pairs, across) = rayon::join(
         || near_tree.intersecting_pairs(&mesh),
         || near_tree.intersecting_pairs_with(&far_tree, &mesh),

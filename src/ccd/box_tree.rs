@@ -12,10 +12,11 @@
 //! ([`BoxTree::self_overlaps`]) or another tree ([`BoxTree::cross_overlaps`]): the node pairs
 //! near the roots are expanded first, then descended in parallel.
 
-use glam::{BVec4A, DVec3, Vec4};
+use glam::{BVec4A, Vec4};
 use rayon::prelude::*;
 
 use crate::ccd::broad::Aabb;
+use crate::ccd::occupancy::Occupancy;
 
 /// Children per node, and items per leaf: one SIMD lane each.
 pub const WIDTH: usize = 4;
@@ -254,6 +255,43 @@ impl BoxTree {
     }
 }
 
+/// The items of a search restricted to pairs with at least one flagged item: the flagged
+/// items (`near`, with their boxes) and the other items whose boxes may meet one of theirs
+/// (`far`, by a coarse [`Occupancy`] grid of the near boxes). The pairs are those of `near`
+/// against itself and against `far`: past one box and a few bit tests per item, the cost
+/// follows the number of flagged items.
+#[derive(Clone, Debug)]
+pub struct FocusSplit {
+    /// The flagged items.
+    pub near: Vec<u32>,
+    /// Their boxes.
+    pub near_boxes: Vec<Aabb>,
+    /// The other items that may overlap a flagged one.
+    pub far: Vec<u32>,
+}
+
+impl FocusSplit {
+    /// Splits the items `0..count` (`flagged(i)`, box `item_box(i)`).
+    pub fn new(
+        count: u32,
+        flagged: impl Fn(u32) -> bool + Sync,
+        item_box: impl Fn(u32) -> Aabb + Sync,
+    ) -> Self {
+        let near: Vec<u32> = (0..count).into_par_iter().filter(|&i| flagged(i)).collect();
+        let near_boxes: Vec<Aabb> = near.par_iter().map(|&i| item_box(i)).collect();
+        let reach = Occupancy::new(&near_boxes);
+        let far = (0..count)
+            .into_par_iter()
+            .filter(|&i| !flagged(i) && reach.may_overlap(&item_box(i)))
+            .collect();
+        Self {
+            near,
+            near_boxes,
+            far,
+        }
+    }
+}
+
 /// One traversal: tree `a` against tree `b` (the same tree when `same`).
 struct Walk<'t> {
     a: &'t BoxTree,
@@ -266,6 +304,7 @@ impl Walk<'_> {
     /// `items(i, j)` for the overlapping item pairs; above it calls `child` with the
     /// overlapping child pairs. A node against itself (only in a self traversal) yields each
     /// unordered pair of its children once, and each child against itself above the leaves.
+    #[inline(always)]
     fn expand(
         &self,
         pair: NodePair,
@@ -320,11 +359,14 @@ impl Walk<'_> {
     }
 
     /// Descends `pair` to the items, calling `visit(i, j)` for every overlapping item pair.
+    /// The leaf pairs under a level-1 pair are expanded in place rather than by recursion:
+    /// they are most of the pairs.
     fn descend(&self, pair: NodePair, visit: &mut impl FnMut(u32, u32)) {
-        if pair.level == 0 {
-            self.expand(pair, visit, &mut |_| {});
-        } else {
-            self.expand(pair, &mut |_, _| {}, &mut |c| self.descend(c, visit));
+        let mut leaves = |leaf_pair| self.expand(leaf_pair, visit, &mut |_| {});
+        match pair.level {
+            0 => leaves(pair),
+            1 => self.expand(pair, &mut |_, _| {}, &mut leaves),
+            _ => self.expand(pair, &mut |_, _| {}, &mut |c| self.descend(c, visit)),
         }
     }
 }
@@ -336,10 +378,7 @@ fn morton_order(boxes: &[Aabb]) -> Vec<u32> {
         .map(|b| Aabb::of_points([b.center()]))
         .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
     let cells = f64::from(1u32 << MORTON_BITS);
-    let scale = (span.max - span.min)
-        .max(DVec3::splat(f64::MIN_POSITIVE))
-        .recip()
-        * cells;
+    let scale = cells / (span.max - span.min).max_element().max(f64::MIN_POSITIVE);
     let codes: Vec<u32> = boxes
         .par_iter()
         .map(|b| {
@@ -398,6 +437,7 @@ fn spread_bits(v: u32) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
 
     fn cube(at: DVec3, size: f64) -> Aabb {
         Aabb {

@@ -7,11 +7,14 @@
 //! box, so two elements whose boxes are disjoint never come within the margin of each other.
 //! Boxes go into a [`Bvh`] (median split, built and queried in parallel with rayon).
 //!
-//! The static mode ([`overlapping_triangle_pairs`], or a [`SweptMesh`] whose start equals its
-//! end) serves the static self-intersection check.
+//! The static mode ([`overlapping_triangle_pairs`], [`focused_triangle_pairs`]) traverses a
+//! [`BoxTree`] against itself instead; the static self-intersection check uses that tree
+//! directly ([`crate::intersections`]).
 
 use glam::DVec3;
 use rayon::prelude::*;
+
+use crate::ccd::box_tree::{BoxTree, FocusSplit};
 
 /// An axis-aligned box; `min > max` on an axis means empty.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,6 +41,7 @@ impl Aabb {
     }
 
     /// The smallest box holding both boxes.
+    #[inline]
     pub fn union(&self, other: &Self) -> Self {
         Self {
             min: self.min.min(other.min),
@@ -54,11 +58,13 @@ impl Aabb {
     }
 
     /// Whether the two (closed) boxes share a point.
+    #[inline]
     pub fn overlaps(&self, other: &Self) -> bool {
         self.min.cmple(other.max).all() && other.min.cmple(self.max).all()
     }
 
     /// The centre of the box.
+    #[inline]
     pub fn center(&self) -> DVec3 {
         (self.min + self.max) * 0.5
     }
@@ -419,7 +425,8 @@ impl FocusTree {
 }
 
 /// Pairs `[a, b]` (`a < b`) of triangles sharing no vertex whose boxes, inflated by `margin`,
-/// overlap at the positions `positions` (the static mode of the broad phase). Unordered.
+/// overlap at the positions `positions` (the static mode of the broad phase: a [`BoxTree`]
+/// traversed against itself). Unordered.
 pub fn overlapping_triangle_pairs(
     positions: &[DVec3],
     triangles: &[[u32; 3]],
@@ -427,19 +434,13 @@ pub fn overlapping_triangle_pairs(
 ) -> Vec<[u32; 2]> {
     let mesh = SweptMesh::at_rest(positions, triangles);
     let boxes = mesh.triangle_boxes(margin);
-    let tree = Bvh::build(&boxes);
-    collect_pairs(triangles.len(), |a, out| {
-        let ta = &triangles[a as usize];
-        tree.query(&boxes[a as usize], |b| {
-            if b > a && !shares_vertex(ta, &triangles[b as usize]) {
-                out.push([a, b]);
-            }
-        });
-    })
+    let all: Vec<u32> = (0..triangles.len() as u32).collect();
+    let overlap = |a: u32, b: u32| boxes[a as usize].overlaps(&boxes[b as usize]);
+    separate_pairs(triangles, overlap, (&BoxTree::build(&boxes), &all), None)
 }
 
 /// [`overlapping_triangle_pairs`] restricted to pairs in which a triangle has a vertex
-/// flagged in `focus` (hierarchy over those triangles, every triangle queries it).
+/// flagged in `focus` (see [`FocusSplit`]).
 pub fn focused_triangle_pairs(
     positions: &[DVec3],
     triangles: &[[u32; 3]],
@@ -447,19 +448,45 @@ pub fn focused_triangle_pairs(
     focus: &[bool],
 ) -> Vec<[u32; 2]> {
     let mesh = SweptMesh::at_rest(positions, triangles);
-    let in_focus = |t: &[u32; 3]| t.iter().any(|&v| focus[v as usize]);
-    let boxes = mesh.triangle_boxes(margin);
-    let tree = FocusTree::new(&boxes, |t| in_focus(&triangles[t]));
-    collect_pairs(triangles.len(), |a, out| {
-        let ta = &triangles[a as usize];
-        let a_in_focus = in_focus(ta);
-        tree.query(&boxes[a as usize], |b| {
-            // Both in focus: found from both sides, reported once (a < b).
-            if (!a_in_focus || a < b) && !shares_vertex(ta, &triangles[b as usize]) {
-                out.push([a.min(b), a.max(b)]);
-            }
-        });
-    })
+    let item_box = |t: u32| mesh.swept_box(&triangles[t as usize], margin);
+    let in_focus = |t: u32| triangles[t as usize].iter().any(|&v| focus[v as usize]);
+    let split = FocusSplit::new(triangles.len() as u32, in_focus, item_box);
+    let far_boxes: Vec<Aabb> = split.far.par_iter().map(|&t| item_box(t)).collect();
+    let near = (&BoxTree::build(&split.near_boxes), split.near.as_slice());
+    let far = (&BoxTree::build(&far_boxes), split.far.as_slice());
+    let overlap = |a: u32, b: u32| item_box(a).overlaps(&item_box(b));
+    let mut pairs = separate_pairs(triangles, overlap, near, None);
+    pairs.extend(separate_pairs(triangles, overlap, near, Some(far)));
+    pairs
+}
+
+/// A hierarchy over some triangles, with the triangle id of each of its items.
+type TriangleSubset<'a> = (&'a BoxTree, &'a [u32]);
+
+/// The pairs `[a, b]` (`a < b`) of triangles sharing no vertex among the overlapping items of
+/// `first` against `second` (`None`: against itself), whose double-precision boxes overlap
+/// (`overlap(a, b)`: the hierarchy's single-precision boxes are rounded outward).
+fn separate_pairs(
+    triangles: &[[u32; 3]],
+    overlap: impl Fn(u32, u32) -> bool + Sync,
+    first: TriangleSubset<'_>,
+    second: Option<TriangleSubset<'_>>,
+) -> Vec<[u32; 2]> {
+    let id = |(tree, ids): TriangleSubset<'_>, k: u32| ids[tree.order()[k as usize] as usize];
+    let push = |out: &mut Vec<[u32; 2]>, a: u32, b: u32| {
+        if !shares_vertex(&triangles[a as usize], &triangles[b as usize]) && overlap(a, b) {
+            out.push([a.min(b), a.max(b)]);
+        }
+    };
+    let found = match second {
+        None => first.0.self_overlaps(Vec::new, |out, i, j| {
+            push(out, id(first, i), id(first, j));
+        }),
+        Some(second) => first.0.cross_overlaps(second.0, Vec::new, |out, i, j| {
+            push(out, id(first, i), id(second, j));
+        }),
+    };
+    found.concat()
 }
 
 /// Whether two elements (vertex lists) have a vertex in common.

@@ -7,3 +7,4 @@
 pub mod box_tree;
 pub mod broad;
 pub mod narrow;
+pub mod occupancy;

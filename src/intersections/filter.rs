@@ -111,18 +111,15 @@ impl Plane {
 }
 
 /// Whether the closed triangles share a point: the same answer as
-/// [`triangles_intersect`] on their corners, deciding the clear cases in floating point.
-/// `plane_t` and `plane_u` are the triangles' [`Plane`]s.
-pub fn filtered_triangles_intersect(
-    (t, plane_t): (&[DVec3; 3], &Plane),
-    (u, plane_u): (&[DVec3; 3], &Plane),
-    scale: FilterScale,
-) -> bool {
-    let of_u = plane_t.sides(u, scale);
+/// [`triangles_intersect`] on their corners, deciding the clear cases in floating point
+/// (`scale` from [`FilterScale::of_points`] over points including the corners).
+pub fn filtered_triangles_intersect(t: &[DVec3; 3], u: &[DVec3; 3], scale: FilterScale) -> bool {
+    let of_u = Plane::new(t).sides(u, scale);
     if strictly_one_side(of_u) {
         return false;
     }
-    let of_t = plane_u.sides(t, scale);
+    // Most pairs are settled above: the second plane is made only when needed.
+    let of_t = Plane::new(u).sides(t, scale);
     if strictly_one_side(of_t) {
         return false;
     }
@@ -177,8 +174,7 @@ mod tests {
     use super::*;
 
     fn agree(t: [DVec3; 3], u: [DVec3; 3], scale: FilterScale) -> bool {
-        let (pt, pu) = (Plane::new(&t), Plane::new(&u));
-        let fast = filtered_triangles_intersect((&t, &pt), (&u, &pu), scale);
+        let fast = filtered_triangles_intersect(&t, &u, scale);
         fast == triangles_intersect(t, u)
     }
 

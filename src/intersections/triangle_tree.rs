@@ -5,7 +5,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::filter::{FilterScale, Plane, filtered_triangles_intersect};
+use super::filter::{FilterScale, filtered_triangles_intersect};
 use crate::ccd::box_tree::BoxTree;
 use crate::ccd::broad::{Aabb, shares_vertex};
 use crate::topology::Topology;
@@ -37,17 +37,20 @@ impl<'a> PosedMesh<'a> {
     }
 
     /// The corners of triangle `t`.
+    #[inline]
     pub fn corners(&self, t: u32) -> [DVec3; 3] {
         self.corners_of(self.topology.triangles[t as usize])
     }
 
     /// The positions of three welded vertices.
+    #[inline]
     fn corners_of(&self, [a, b, c]: [u32; 3]) -> [DVec3; 3] {
         let p = self.points;
         [p[a as usize], p[b as usize], p[c as usize]]
     }
 
     /// The bounding box of triangle `t`.
+    #[inline]
     pub fn triangle_box(&self, t: u32) -> Aabb {
         Aabb::of_points(self.corners(t))
     }
@@ -66,7 +69,7 @@ impl<'a> PosedMesh<'a> {
 
     /// Whether two triangles are skipped by the check: same face, or faces with a welded
     /// vertex in common (integer tests only).
-    #[inline]
+    #[inline(always)]
     fn related(&self, a: &Entry, b: &Entry) -> bool {
         // `|` rather than `||`: one branch instead of one per corner pair.
         let corner = |v: u32| (v == b.vertices[0]) | (v == b.vertices[1]) | (v == b.vertices[2]);
@@ -144,7 +147,7 @@ impl TriangleTree {
     /// Pushes the face pair of position `i` of this tree and `j` of `other` if they count and
     /// intersect. Most candidates are neighbours sharing a vertex: that test is inlined into
     /// the traversal, the geometry is not.
-    #[inline]
+    #[inline(always)]
     fn decide(&self, other: &Self, mesh: &PosedMesh<'_>, i: u32, j: u32, out: &mut Vec<[u32; 2]>) {
         let (a, b) = (&self.entries[i as usize], &other.entries[j as usize]);
         if !mesh.related(a, b) && intersect(mesh, a, b) {
@@ -164,6 +167,5 @@ fn intersect(mesh: &PosedMesh<'_>, a: &Entry, b: &Entry) -> bool {
     if !Aabb::of_points(t).overlaps(&Aabb::of_points(u)) {
         return false;
     }
-    let (plane_t, plane_u) = (Plane::new(&t), Plane::new(&u));
-    filtered_triangles_intersect((&t, &plane_t), (&u, &plane_u), mesh.scale)
+    filtered_triangles_intersect(&t, &u, mesh.scale)
 }
