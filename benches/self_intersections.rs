@@ -15,7 +15,6 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use deltamush::ccd::box_tree::BoxTree;
 use deltamush::intersections::intersecting_face_pairs;
 use deltamush::intersections::triangle_tree::{PosedMesh, TriangleTree};
 use deltamush::settings::Settings;
@@ -76,21 +75,18 @@ fn old_phases(topology: &Topology, points: &[DVec3]) -> ([f64; 4], [usize; 2]) {
     )
 }
 
-/// Phase times (ms) and counts of one run of the library's check: boxes, tree, entries,
-/// traversal with the decisions, sorting; and apart (not in the total) a traversal that only
-/// counts the candidates.
-fn new_phases(topology: &Topology, points: &[DVec3]) -> ([f64; 6], [usize; 2]) {
+/// Phase times (ms) and counts of one run of the library's check: the posed mesh (bounds of
+/// the points, the filter's scale), the tree (triangle boxes made on the fly, Morton order,
+/// levels, entries), the traversal with the decisions, sorting; and apart (not in the
+/// total) a traversal that only counts the box-overlap candidates.
+fn new_phases(topology: &Topology, points: &[DVec3]) -> ([f64; 5], [usize; 2]) {
     let clock = Instant::now();
     let mesh = PosedMesh::new(topology, points);
     let all: Vec<u32> = (0..topology.triangles.len() as u32).collect();
-    let boxes = mesh.triangle_boxes(&all);
-    let t_boxes = ms(clock);
+    let t_mesh = ms(clock);
     let clock = Instant::now();
-    let tree = BoxTree::build(&boxes);
+    let tree = TriangleTree::build(&mesh, &all);
     let t_tree = ms(clock);
-    let clock = Instant::now();
-    let tree = TriangleTree::over(&mesh, &all, tree);
-    let t_entries = ms(clock);
     let clock = Instant::now();
     let mut pairs = tree.intersecting_pairs(&mesh);
     let t_decide = ms(clock);
@@ -102,7 +98,7 @@ fn new_phases(topology: &Topology, points: &[DVec3]) -> ([f64; 6], [usize; 2]) {
     let counts = tree.box_tree().self_overlaps(|| 0usize, |n, _, _| *n += 1);
     let t_count = ms(clock);
     (
-        [t_boxes, t_tree, t_entries, t_decide, t_sort, t_count],
+        [t_mesh, t_tree, t_decide, t_sort, t_count],
         [counts.iter().sum(), pairs.len()],
     )
 }
@@ -158,11 +154,11 @@ fn self_intersections(c: &mut Criterion) {
         phase_row::<4, 4>("old", runs, pool, || old_phases(&topology, &points));
     }
     println!(
-        "| check | threads | boxes | tree | entries | traversal + decisions | sort | total | counting traversal | candidates | pairs |"
+        "| check | threads | mesh | tree | traversal + decisions | sort | total | counting traversal | candidates | pairs |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for pool in &pools {
-        phase_row::<6, 5>("new", runs, pool, || new_phases(&topology, &points));
+        phase_row::<5, 4>("new", runs, pool, || new_phases(&topology, &points));
     }
     let mut group = c.benchmark_group("self_intersections");
     group.sample_size(10);

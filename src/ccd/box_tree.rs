@@ -27,7 +27,7 @@ const PARALLEL_PAIRS: usize = 256;
 /// Bits of the Morton code per axis.
 const MORTON_BITS: u32 = 10;
 
-/// Bits sorted per pass of the radix sort of the Morton codes.
+/// Bits sorted per pass of the radix sort of the Morton codes (three passes).
 const RADIX_BITS: u32 = 10;
 
 /// A single-precision box; `min > max` on an axis means empty.
@@ -48,16 +48,27 @@ impl Box32 {
     }
 }
 
-/// The largest `f32` not above `x` (NaN stays NaN).
+/// The largest `f32` not above `x` (NaN stays NaN). Branch-free: `as` rounds to nearest, so
+/// the result is at most one step too high, and stepping is adding ±1 to the bits (towards
+/// −∞ is −1 for a positive number, +1 for a negative one; a +0 never needs the step, as only
+/// `x ≥ 0` rounds to +0).
+#[inline]
 fn round_down(x: f64) -> f32 {
     let y = x as f32;
-    if f64::from(y) > x { y.next_down() } else { y }
+    let bits = y.to_bits();
+    let step = u32::from(f64::from(y) > x);
+    let toward_minus = (bits >> 31).wrapping_mul(2).wrapping_sub(1); // +1 or −1
+    f32::from_bits(bits.wrapping_add(toward_minus.wrapping_mul(step)))
 }
 
-/// The smallest `f32` not below `x` (NaN stays NaN).
+/// The smallest `f32` not below `x` (NaN stays NaN); see [`round_down`].
+#[inline]
 fn round_up(x: f64) -> f32 {
     let y = x as f32;
-    if f64::from(y) < x { y.next_up() } else { y }
+    let bits = y.to_bits();
+    let step = u32::from(f64::from(y) < x);
+    let toward_plus = 1u32.wrapping_sub((bits >> 31).wrapping_mul(2)); // +1 or −1
+    f32::from_bits(bits.wrapping_add(toward_plus.wrapping_mul(step)))
 }
 
 /// The boxes of the [`WIDTH`] children of a node (or items of a leaf), one per SIMD lane:
@@ -151,7 +162,18 @@ pub struct BoxTree {
 impl BoxTree {
     /// Builds the hierarchy over `boxes` (item `i` is `boxes[i]`).
     pub fn build(boxes: &[Aabb]) -> Self {
-        let order = morton_order(boxes);
+        let bounds = boxes
+            .par_iter()
+            .copied()
+            .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
+        Self::build_with(boxes.len() as u32, &bounds, |i| boxes[i as usize])
+    }
+
+    /// Builds the hierarchy over `count` items whose boxes `item_box` makes (twice per item:
+    /// boxes that are cheap to make need not be stored). `bounds` places the Morton grid:
+    /// the items' box centres should lie in it (the order is only looser if they do not).
+    pub fn build_with(count: u32, bounds: &Aabb, item_box: impl Fn(u32) -> Aabb + Sync) -> Self {
+        let order = morton_order(count, bounds, &item_box);
         if order.is_empty() {
             return Self {
                 order,
@@ -159,12 +181,11 @@ impl BoxTree {
                 above_root: Node::EMPTY,
             };
         }
-        let mut levels = vec![
-            order
-                .par_chunks(WIDTH)
-                .map(|ids| Node::of_boxes(ids.iter().map(|&i| Box32::outward(&boxes[i as usize]))))
-                .collect::<Vec<Node>>(),
-        ];
+        let leaves = order
+            .par_chunks(WIDTH)
+            .map(|ids| Node::of_boxes(ids.iter().map(|&i| Box32::outward(&item_box(i)))))
+            .collect();
+        let mut levels: Vec<Vec<Node>> = vec![leaves];
         while levels[levels.len() - 1].len() > 1 {
             let below = &levels[levels.len() - 1];
             let level = below
@@ -371,52 +392,52 @@ impl Walk<'_> {
     }
 }
 
-/// Item ids sorted by the Morton code of their box centres (ties by id).
-fn morton_order(boxes: &[Aabb]) -> Vec<u32> {
-    let span = boxes
-        .par_iter()
-        .map(|b| Aabb::of_points([b.center()]))
-        .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
+/// The items `0..count` sorted by the Morton code of their box centres on a cubic grid over
+/// `bounds` (ties by id).
+fn morton_order(count: u32, bounds: &Aabb, item_box: &(impl Fn(u32) -> Aabb + Sync)) -> Vec<u32> {
     let cells = f64::from(1u32 << MORTON_BITS);
-    let scale = cells / (span.max - span.min).max_element().max(f64::MIN_POSITIVE);
-    let codes: Vec<u32> = boxes
-        .par_iter()
-        .map(|b| {
+    let scale = cells
+        / (bounds.max - bounds.min)
+            .max_element()
+            .max(f64::MIN_POSITIVE);
+    let keys: Vec<u64> = (0..count)
+        .into_par_iter()
+        .map(|i| {
+            let cell = (item_box(i).center() - bounds.min) * scale;
             // Saturating casts: NaN and out-of-range centres land in an edge cell.
-            morton_code(
-                ((b.center() - span.min) * scale)
-                    .to_array()
-                    .map(|c| c as u32),
-            )
+            let code = morton_code(cell.to_array().map(|c| c as u32));
+            (u64::from(code) << 32) | u64::from(i)
         })
         .collect();
-    radix_order(&codes, 3 * MORTON_BITS)
+    radix_sort(keys, 3 * MORTON_BITS)
+        .into_iter()
+        .map(|key| key as u32)
+        .collect()
 }
 
-/// The indices of `keys` (each below `2^bits`) in the order of their keys, ties by index
-/// (a least-significant-digit radix sort).
-fn radix_order(keys: &[u32], bits: u32) -> Vec<u32> {
-    let mut order: Vec<u32> = (0..keys.len() as u32).collect();
-    let mut next = vec![0u32; keys.len()];
-    let digit_mask = (1u32 << RADIX_BITS) - 1;
-    for shift in (0..bits).step_by(RADIX_BITS as usize) {
-        let digit = |i: u32| ((keys[i as usize] >> shift) & digit_mask) as usize;
-        let mut starts = vec![0u32; 1 << RADIX_BITS];
-        for &i in &order {
-            starts[digit(i)] += 1;
+/// `keys` sorted by their high 32 bits, of which only the low `bits` may be set; ties keep
+/// their order (a least-significant-digit radix sort, each pass moving whole keys).
+fn radix_sort(mut keys: Vec<u64>, bits: u32) -> Vec<u64> {
+    let mut next = vec![0u64; keys.len()];
+    let digit_mask = (1u64 << RADIX_BITS) - 1;
+    for shift in (32..32 + bits).step_by(RADIX_BITS as usize) {
+        let digit = |key: u64| ((key >> shift) & digit_mask) as usize;
+        let mut starts = vec![0usize; 1 << RADIX_BITS];
+        for &key in &keys {
+            starts[digit(key)] += 1;
         }
         let mut sum = 0;
         for s in &mut starts {
             (*s, sum) = (sum, sum + *s);
         }
-        for &i in &order {
-            let d = digit(i);
-            next[starts[d] as usize] = i;
+        for &key in &keys {
+            let d = digit(key);
+            next[starts[d]] = key;
             starts[d] += 1;
         }
-        std::mem::swap(&mut order, &mut next);
+        std::mem::swap(&mut keys, &mut next);
     }
-    order
+    keys
 }
 
 /// The Morton code of a cell (each coordinate clamped to [`MORTON_BITS`] bits).
@@ -524,6 +545,26 @@ mod tests {
         let found = tree.self_overlaps(|| 0, |n, _, _| *n += 1);
         assert_eq!(found.iter().sum::<i32>(), 1);
         assert!(round_down(0.1) < round_up(0.1));
+        // Against the library's steps, over signs, magnitudes, zeros and infinities.
+        let mut values = vec![0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, 1e-320, -1e-320];
+        values.extend(
+            (-1100..1100)
+                .step_by(7)
+                .map(|e| 1.3f64.powi(e) * if e % 2 == 0 { 1.0 } else { -1.0 }),
+        );
+        values.extend([
+            f64::from(f32::MAX) * 1.5,
+            -f64::from(f32::MAX) * 1.5,
+            0.1,
+            -0.1,
+        ]);
+        for x in values {
+            let y = x as f32;
+            let down = if f64::from(y) > x { y.next_down() } else { y };
+            let up = if f64::from(y) < x { y.next_up() } else { y };
+            assert_eq!(round_down(x).to_bits(), down.to_bits(), "{x}");
+            assert_eq!(round_up(x).to_bits(), up.to_bits(), "{x}");
+        }
         assert_eq!(round_down(0.5), 0.5);
         assert_eq!(round_up(1e300), f32::INFINITY);
     }

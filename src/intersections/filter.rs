@@ -24,6 +24,7 @@
 use glam::DVec3;
 
 use super::exact::{orient, triangles_intersect};
+use crate::ccd::broad::Aabb;
 
 /// Relative error bound of a side value: `16 ε = 32u`, four times `γ₈`.
 const RELATIVE_BOUND: f64 = 16.0 * f64::EPSILON;
@@ -39,14 +40,9 @@ pub struct FilterScale {
 }
 
 impl FilterScale {
-    /// The scale for triangles with corners among `points`.
-    pub fn of_points(points: &[DVec3]) -> Self {
-        use rayon::prelude::*;
-        let largest = points
-            .par_iter()
-            .map(|p| p.abs().max_element())
-            .reduce(|| 0.0, |a, b| if a >= b { a } else { b });
-        Self::of_magnitude(largest)
+    /// The scale for triangles with corners in `bounds` (NaN corners are never certain).
+    pub fn of_bounds(bounds: &Aabb) -> Self {
+        Self::of_magnitude(bounds.min.abs().max(bounds.max.abs()).max_element())
     }
 
     /// The scale for coordinates of magnitude at most `largest`.
@@ -112,7 +108,7 @@ impl Plane {
 
 /// Whether the closed triangles share a point: the same answer as
 /// [`triangles_intersect`] on their corners, deciding the clear cases in floating point
-/// (`scale` from [`FilterScale::of_points`] over points including the corners).
+/// (`scale` from [`FilterScale::of_bounds`] of a box holding the corners).
 pub fn filtered_triangles_intersect(t: &[DVec3; 3], u: &[DVec3; 3], scale: FilterScale) -> bool {
     let of_u = Plane::new(t).sides(u, scale);
     if strictly_one_side(of_u) {

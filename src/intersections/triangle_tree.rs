@@ -17,6 +17,8 @@ pub struct PosedMesh<'a> {
     pub topology: &'a Topology,
     /// One position per welded vertex.
     pub points: &'a [DVec3],
+    /// The box of the positions.
+    bounds: Aabb,
     /// The floating-point filter's scale for these positions.
     scale: FilterScale,
     /// Whether some face has more than three corners (faces can then share a vertex that
@@ -28,10 +30,15 @@ impl<'a> PosedMesh<'a> {
     /// The mesh `topology` with its welded vertices at `points`.
     pub fn new(topology: &'a Topology, points: &'a [DVec3]) -> Self {
         let polygons = topology.face_offsets.windows(2).any(|w| w[1] - w[0] > 3);
+        let bounds = points
+            .par_iter()
+            .map(|&p| Aabb::of_points([p]))
+            .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
         Self {
             topology,
             points,
-            scale: FilterScale::of_points(points),
+            bounds,
+            scale: FilterScale::of_bounds(&bounds),
             polygons,
         }
     }
@@ -98,9 +105,11 @@ pub struct TriangleTree {
 }
 
 impl TriangleTree {
-    /// The triangles `ids` of `mesh`.
+    /// The triangles `ids` of `mesh` (their boxes made on the fly, not stored).
     pub fn build(mesh: &PosedMesh<'_>, ids: &[u32]) -> Self {
-        Self::over(mesh, ids, BoxTree::build(&mesh.triangle_boxes(ids)))
+        let item_box = |k: u32| mesh.triangle_box(ids[k as usize]);
+        let tree = BoxTree::build_with(ids.len() as u32, &mesh.bounds, item_box);
+        Self::over(mesh, ids, tree)
     }
 
     /// The triangles `ids` of `mesh` in `tree`, built over their boxes (item `k` is `ids[k]`).
