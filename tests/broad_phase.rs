@@ -2,6 +2,7 @@
 //! pairs of the CCD simulation scenes (every pair that collides must be a candidate).
 
 mod ccd_mesh;
+mod test_rng;
 
 use std::collections::HashMap;
 
@@ -12,27 +13,7 @@ use deltamush::ccd::broad::{
 use deltamush::ccd::narrow::{CcdOptions, edge_edge_ccd, vertex_face_ccd};
 use glam::DVec3;
 use rayon::prelude::*;
-
-/// A small deterministic generator (tests must not depend on a crate's RNG stream).
-struct Lcg(u64);
-
-impl Lcg {
-    fn unit(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn below(&mut self, n: usize) -> u32 {
-        (self.unit() * n as f64) as u32 % n as u32
-    }
-
-    fn point(&mut self, scale: f64) -> DVec3 {
-        DVec3::new(self.unit(), self.unit(), self.unit()) * scale
-    }
-}
+use test_rng::Lcg;
 
 /// A random triangle soup on shared vertices, moving by random displacements (some still).
 fn random_motion(

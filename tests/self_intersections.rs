@@ -5,6 +5,7 @@
 
 mod character_rig;
 mod intersection_reference;
+mod test_rng;
 
 use deltamush::intersections::{
     find_self_intersections, intersecting_face_pairs, intersecting_face_pairs_near,
@@ -13,23 +14,7 @@ use deltamush::settings::Settings;
 use deltamush::topology::{FaceList, Topology};
 use glam::{DVec3, Vec3};
 use intersection_reference as reference;
-
-/// A small deterministic generator (tests must not depend on a crate's RNG stream).
-struct Lcg(u64);
-
-impl Lcg {
-    fn unit(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn below(&mut self, n: usize) -> u32 {
-        (self.unit() * n as f64) as u32 % n as u32
-    }
-}
+use test_rng::Lcg;
 
 /// A random soup of triangles and some quads over `vertices` vertices, corners near each
 /// other in index space (so faces share vertices, as in a real mesh). Welding is off: the
@@ -75,9 +60,7 @@ fn lattice_points(rng: &mut Lcg, count: usize, side: usize) -> Vec<DVec3> {
 
 /// Uniform points in the unit cube.
 fn cube_points(rng: &mut Lcg, count: usize) -> Vec<DVec3> {
-    (0..count)
-        .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()))
-        .collect()
+    (0..count).map(|_| rng.point(1.0)).collect()
 }
 
 /// Points within `thickness` of the plane z = x / 3 + y / 7 (nearly coplanar triangles).
