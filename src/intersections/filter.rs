@@ -15,11 +15,12 @@
 //! carries at most 8 rounding errors (three differences, two products, the subtraction in the
 //! cross product, two sums), so without underflow the error is at most `γ₈ Σ|terms|` with
 //! `γ₈ ≈ 8u` (`u = 2⁻⁵³`); `Σ|terms|` is `w · |p − o|` with `w` from the cross product's
-//! partial products, and [`RELATIVE_BOUND`] (`32u`) covers `γ₈` and the rounding of the bound
+//! partial products, and `RELATIVE_BOUND` (`32u`) covers `γ₈` and the rounding of the bound
 //! itself with room to spare. Underflowed products add an absolute error of at most a few
 //! `2⁻¹⁰⁷⁵` each, magnified by at most the largest difference: [`FilterScale`] adds
 //! `2⁻¹⁰²⁰ (1 + M)` for coordinates of magnitude at most `M`, and turns the filter off when
-//! `M > 2³⁰⁰` (products could overflow) or is not finite.
+//! `M > 10⁹⁰` (just under `2³⁰⁰`: products of three differences could overflow) or is not
+//! finite.
 
 use glam::DVec3;
 
