@@ -21,7 +21,7 @@ use rayon::prelude::*;
 pub use exact::{segment_meets_triangle, triangles_intersect};
 use triangle_tree::{PosedMesh, TriangleTree};
 
-use crate::ccd::box_tree::{BoxTree, FocusSplit};
+use crate::ccd::box_tree::FocusSplit;
 use crate::topology::Topology;
 
 /// Pairs `[f, g]` (`f < g`, input face indices, sorted, unique) of faces of `topology` that
@@ -67,7 +67,7 @@ pub fn intersecting_face_pairs_near(
     };
     let count = topology.triangles.len() as u32;
     let split = FocusSplit::new(count, touches, |t| mesh.triangle_box(t));
-    let near_tree = TriangleTree::over(&mesh, &split.near, BoxTree::build(&split.near_boxes));
+    let near_tree = TriangleTree::build(&mesh, &split.near);
     let far_tree = TriangleTree::build(&mesh, &split.far);
     let (mut pairs, across) = rayon::join(
         || near_tree.intersecting_pairs(&mesh),

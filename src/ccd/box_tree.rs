@@ -12,7 +12,7 @@
 //! ([`BoxTree::self_overlaps`]) or another tree ([`BoxTree::cross_overlaps`]): the node pairs
 //! near the roots are expanded first, then descended in parallel.
 
-use glam::{BVec4A, Vec4};
+use glam::{BVec4A, Vec3A, Vec4};
 use rayon::prelude::*;
 
 use crate::ccd::broad::Aabb;
@@ -30,20 +30,34 @@ const MORTON_BITS: u32 = 10;
 /// Bits sorted per pass of the radix sort of the Morton codes (three passes).
 const RADIX_BITS: u32 = 10;
 
-/// A single-precision box; `min > max` on an axis means empty.
-#[derive(Clone, Copy, Debug)]
-struct Box32 {
-    min: [f32; 3],
-    max: [f32; 3],
+/// A single-precision box; `min > max` on an axis means empty. A [`BoxTree`] takes its
+/// items' boxes in this form: each must hold its item's double-precision box (see
+/// [`Box32::outward`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Box32 {
+    /// Lower corner.
+    pub min: Vec3A,
+    /// Upper corner.
+    pub max: Vec3A,
 }
 
 impl Box32 {
     /// The smallest single-precision box holding `b` (every bound rounded outward).
-    fn outward(b: &Aabb) -> Self {
+    #[inline]
+    pub fn outward(b: &Aabb) -> Self {
         let (lo, hi) = (b.min, b.max);
         Self {
-            min: [round_down(lo.x), round_down(lo.y), round_down(lo.z)],
-            max: [round_up(hi.x), round_up(hi.y), round_up(hi.z)],
+            min: Vec3A::new(round_down(lo.x), round_down(lo.y), round_down(lo.z)),
+            max: Vec3A::new(round_up(hi.x), round_up(hi.y), round_up(hi.z)),
+        }
+    }
+
+    /// The smallest box holding both.
+    #[inline]
+    pub fn union(&self, other: &Self) -> Self {
+        Self {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
         }
     }
 }
@@ -104,8 +118,8 @@ impl Node {
         let [x, y, z] = &self.min;
         let [u, v, w] = &self.max;
         Box32 {
-            min: [x[lane], y[lane], z[lane]],
-            max: [u[lane], v[lane], w[lane]],
+            min: Vec3A::new(x[lane], y[lane], z[lane]),
+            max: Vec3A::new(u[lane], v[lane], w[lane]),
         }
     }
 
@@ -114,8 +128,8 @@ impl Node {
         let [x, y, z] = &self.min;
         let [u, v, w] = &self.max;
         Box32 {
-            min: [x.min_element(), y.min_element(), z.min_element()],
-            max: [u.max_element(), v.max_element(), w.max_element()],
+            min: Vec3A::new(x.min_element(), y.min_element(), z.min_element()),
+            max: Vec3A::new(u.max_element(), v.max_element(), w.max_element()),
         }
     }
 
@@ -160,20 +174,29 @@ pub struct BoxTree {
 }
 
 impl BoxTree {
-    /// Builds the hierarchy over `boxes` (item `i` is `boxes[i]`).
+    /// Builds the hierarchy over `boxes` (item `i` is `boxes[i]`), rounded outward to single
+    /// precision.
     pub fn build(boxes: &[Aabb]) -> Self {
         let bounds = boxes
             .par_iter()
             .copied()
             .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
-        Self::build_with(boxes.len() as u32, &bounds, |i| boxes[i as usize])
+        let boxes: Vec<Box32> = boxes.par_iter().map(Box32::outward).collect();
+        Self::build_on(&MortonGrid::new(&bounds), &boxes)
     }
 
-    /// Builds the hierarchy over `count` items whose boxes `item_box` makes (twice per item:
-    /// boxes that are cheap to make need not be stored). `bounds` places the Morton grid:
-    /// the items' box centres should lie in it (the order is only looser if they do not).
-    pub fn build_with(count: u32, bounds: &Aabb, item_box: impl Fn(u32) -> Aabb + Sync) -> Self {
-        let order = morton_order(count, bounds, &item_box);
+    /// Builds the hierarchy over `boxes` (item `i` is `boxes[i]`), sorted by the Morton code
+    /// of their centres on `grid` (ties by id).
+    pub fn build_on(grid: &MortonGrid, boxes: &[Box32]) -> Self {
+        let keys: Vec<u64> = boxes
+            .par_iter()
+            .enumerate()
+            .map(|(i, b)| (u64::from(grid.code((b.min + b.max) * 0.5)) << 32) | i as u64)
+            .collect();
+        let order: Vec<u32> = radix_sort(keys, 3 * MORTON_BITS)
+            .into_iter()
+            .map(|key| key as u32)
+            .collect();
         if order.is_empty() {
             return Self {
                 order,
@@ -183,7 +206,7 @@ impl BoxTree {
         }
         let leaves = order
             .par_chunks(WIDTH)
-            .map(|ids| Node::of_boxes(ids.iter().map(|&i| Box32::outward(&item_box(i)))))
+            .map(|ids| Node::of_boxes(ids.iter().map(|&i| boxes[i as usize])))
             .collect();
         let mut levels: Vec<Vec<Node>> = vec![leaves];
         while levels[levels.len() - 1].len() > 1 {
@@ -380,39 +403,57 @@ impl Walk<'_> {
     }
 
     /// Descends `pair` to the items, calling `visit(i, j)` for every overlapping item pair.
-    /// The leaf pairs under a level-1 pair are expanded in place rather than by recursion:
-    /// they are most of the pairs.
+    /// The leaf pairs under a level-1 pair are gathered and expanded in one loop rather than
+    /// by recursion: they are most of the pairs, and `visit` is then inlined in one place.
     fn descend(&self, pair: NodePair, visit: &mut impl FnMut(u32, u32)) {
-        let mut leaves = |leaf_pair| self.expand(leaf_pair, visit, &mut |_| {});
-        match pair.level {
-            0 => leaves(pair),
-            1 => self.expand(pair, &mut |_, _| {}, &mut leaves),
-            _ => self.expand(pair, &mut |_, _| {}, &mut |c| self.descend(c, visit)),
+        if pair.level > 1 {
+            self.expand(pair, &mut |_, _| {}, &mut |c| self.descend(c, visit));
+            return;
+        }
+        let mut leaf_pairs = [pair; WIDTH * WIDTH];
+        let mut count = 1;
+        if pair.level == 1 {
+            count = 0;
+            self.expand(pair, &mut |_, _| {}, &mut |c| {
+                leaf_pairs[count] = c;
+                count += 1;
+            });
+        }
+        for &leaf_pair in &leaf_pairs[..count] {
+            self.expand(leaf_pair, visit, &mut |_| {});
         }
     }
 }
 
-/// The items `0..count` sorted by the Morton code of their box centres on a cubic grid over
-/// `bounds` (ties by id).
-fn morton_order(count: u32, bounds: &Aabb, item_box: &(impl Fn(u32) -> Aabb + Sync)) -> Vec<u32> {
-    let cells = f64::from(1u32 << MORTON_BITS);
-    let scale = cells
-        / (bounds.max - bounds.min)
-            .max_element()
-            .max(f64::MIN_POSITIVE);
-    let keys: Vec<u64> = (0..count)
-        .into_par_iter()
-        .map(|i| {
-            let cell = (item_box(i).center() - bounds.min) * scale;
-            // Saturating casts: NaN and out-of-range centres land in an edge cell.
-            let code = morton_code(cell.to_array().map(|c| c as u32));
-            (u64::from(code) << 32) | u64::from(i)
-        })
-        .collect();
-    radix_sort(keys, 3 * MORTON_BITS)
-        .into_iter()
-        .map(|key| key as u32)
-        .collect()
+/// A cubic grid of `2^10` cells per axis over a box, numbering its cells along a Morton
+/// curve (nearby cells get nearby numbers, mostly).
+#[derive(Clone, Copy, Debug)]
+pub struct MortonGrid {
+    origin: Vec3A,
+    scale: f32,
+}
+
+impl MortonGrid {
+    /// The grid over `bounds` (its longest side split in `2^10`).
+    pub fn new(bounds: &Aabb) -> Self {
+        let cells = f64::from(1u32 << MORTON_BITS);
+        let extent = (bounds.max - bounds.min).max_element();
+        Self {
+            origin: bounds.min.as_vec3a(),
+            scale: (cells / extent.max(f64::MIN_POSITIVE)) as f32,
+        }
+    }
+
+    /// The Morton code (30 bits) of the cell of `p`; points outside the grid (and NaN) go
+    /// to an edge cell.
+    #[inline]
+    pub fn code(&self, p: Vec3A) -> u32 {
+        // Saturating casts: below the grid (and NaN) is cell 0.
+        let cell = ((p - self.origin) * self.scale)
+            .to_array()
+            .map(|c| c as u32);
+        morton_code(cell)
+    }
 }
 
 /// `keys` sorted by their high 32 bits, of which only the low `bits` may be set; ties keep

@@ -6,19 +6,22 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::filter::{FilterScale, filtered_triangles_intersect};
-use crate::ccd::box_tree::BoxTree;
+use crate::ccd::box_tree::{Box32, BoxTree, MortonGrid};
 use crate::ccd::broad::{Aabb, shares_vertex};
 use crate::topology::Topology;
 
 /// A mesh at some positions, with what every check on it shares.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct PosedMesh<'a> {
     /// The topology (triangles, faces).
     pub topology: &'a Topology,
     /// One position per welded vertex.
     pub points: &'a [DVec3],
-    /// The box of the positions.
-    bounds: Aabb,
+    /// Each position's single-precision box (the point rounded outward), from which a
+    /// triangle's box is three minima and maxima.
+    point_boxes: Vec<Box32>,
+    /// The Morton grid over the box of all positions.
+    grid: MortonGrid,
     /// The floating-point filter's scale for these positions.
     scale: FilterScale,
     /// Whether some face has more than three corners (faces can then share a vertex that
@@ -34,10 +37,15 @@ impl<'a> PosedMesh<'a> {
             .par_iter()
             .map(|&p| Aabb::of_points([p]))
             .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
+        let point_boxes = points
+            .par_iter()
+            .map(|&p| Box32::outward(&Aabb::of_points([p])))
+            .collect();
         Self {
             topology,
             points,
-            bounds,
+            point_boxes,
+            grid: MortonGrid::new(&bounds),
             scale: FilterScale::of_bounds(&bounds),
             polygons,
         }
@@ -60,6 +68,14 @@ impl<'a> PosedMesh<'a> {
     #[inline]
     pub fn triangle_box(&self, t: u32) -> Aabb {
         Aabb::of_points(self.corners(t))
+    }
+
+    /// A single-precision box holding triangle `t` (the union of its corners' boxes: rounding
+    /// outward commutes with minima and maxima).
+    #[inline]
+    pub fn triangle_box32(&self, t: u32) -> Box32 {
+        let [a, b, c] = self.topology.triangles[t as usize].map(|v| &self.point_boxes[v as usize]);
+        a.union(b).union(c)
     }
 
     /// The bounding boxes of the triangles `ids`.
@@ -105,15 +121,10 @@ pub struct TriangleTree {
 }
 
 impl TriangleTree {
-    /// The triangles `ids` of `mesh` (their boxes made on the fly, not stored).
+    /// The triangles `ids` of `mesh`.
     pub fn build(mesh: &PosedMesh<'_>, ids: &[u32]) -> Self {
-        let item_box = |k: u32| mesh.triangle_box(ids[k as usize]);
-        let tree = BoxTree::build_with(ids.len() as u32, &mesh.bounds, item_box);
-        Self::over(mesh, ids, tree)
-    }
-
-    /// The triangles `ids` of `mesh` in `tree`, built over their boxes (item `k` is `ids[k]`).
-    pub fn over(mesh: &PosedMesh<'_>, ids: &[u32], tree: BoxTree) -> Self {
+        let boxes: Vec<Box32> = ids.par_iter().map(|&t| mesh.triangle_box32(t)).collect();
+        let tree = BoxTree::build_on(&mesh.grid, &boxes);
         let entries = tree
             .order()
             .par_iter()
