@@ -107,9 +107,11 @@ impl Plane {
     }
 }
 
-/// Whether the closed triangles share a point: the same answer as
-/// [`triangles_intersect`] on their corners, deciding the clear cases in floating point
-/// (`scale` from [`FilterScale::of_bounds`] of a box holding the corners).
+/// Whether the closed triangles share a point, deciding the clear cases in floating point
+/// (`scale` from [`FilterScale::of_bounds`] of a box holding the corners): the answer of
+/// [`triangles_intersect`] on pairs whose boxes overlap, and false on the others. (Those are
+/// all the old check asked it about; on a triangle with coincident corners it can report a
+/// far-away triangle as touching, so the others must not reach it.)
 pub fn filtered_triangles_intersect(t: &[DVec3; 3], u: &[DVec3; 3], scale: FilterScale) -> bool {
     let of_u = Plane::new(t).sides(u, scale);
     if strictly_one_side(of_u) {
@@ -121,7 +123,8 @@ pub fn filtered_triangles_intersect(t: &[DVec3; 3], u: &[DVec3; 3], scale: Filte
         return false;
     }
     if of_t.contains(&0) || of_u.contains(&0) {
-        return triangles_intersect(*t, *u);
+        let boxes_overlap = Aabb::of_points(*t).overlaps(&Aabb::of_points(*u));
+        return boxes_overlap && triangles_intersect(*t, *u);
     }
     straddling_triangles_intersect(*t, of_t, *u, of_u)
 }
@@ -172,7 +175,8 @@ mod tests {
 
     fn agree(t: [DVec3; 3], u: [DVec3; 3], scale: FilterScale) -> bool {
         let fast = filtered_triangles_intersect(&t, &u, scale);
-        fast == triangles_intersect(t, u)
+        let boxes_overlap = Aabb::of_points(t).overlaps(&Aabb::of_points(u));
+        fast == (boxes_overlap && triangles_intersect(t, u))
     }
 
     #[test]

@@ -176,16 +176,11 @@ impl TriangleTree {
     }
 }
 
-/// Whether the triangles of two entries intersect (exactly; see [`filtered_triangles_intersect`]).
-///
-/// Only pairs whose double-precision boxes overlap are asked, as the check always did: the
-/// hierarchy's rounded boxes may add pairs, and the exact test is not to be trusted on those
-/// (on a triangle with coincident corners it can report a far-away triangle as touching).
+/// Whether the triangles of two entries intersect (exactly; see
+/// [`filtered_triangles_intersect`], which also answers false, as the check always did, on
+/// the pairs whose double-precision boxes are disjoint that the rounded boxes let through).
 #[inline(never)]
 fn intersect(mesh: &PosedMesh<'_>, a: &Entry, b: &Entry) -> bool {
     let (t, u) = (mesh.corners_of(a.vertices), mesh.corners_of(b.vertices));
-    if !Aabb::of_points(t).overlaps(&Aabb::of_points(u)) {
-        return false;
-    }
     filtered_triangles_intersect(&t, &u, mesh.scale)
 }
