@@ -2,7 +2,10 @@
 //! 107k triangles) posed by plain Delta Mush at the fists pose (t = 9 s), on 1 and 2 threads:
 //! the library's check against the old one (median-split f64 BVH, a root query per triangle,
 //! every candidate decided with the exact predicates; `tests/intersection_reference`) in the
-//! same run, and a table of each one's phases (medians of `DM_BENCH_RUNS` runs, default 9).
+//! same run, and a table of each one's phases (medians of `DM_BENCH_RUNS` runs, default 9);
+//! and the focused check (focus: the faces of every intersecting pair and their neighbours, or
+//! of one pair in 100) against the old one (a hierarchy over the focus triangles queried by
+//! every triangle).
 //!
 //! `cargo bench --bench self_intersections` (`DM_BENCH_FILE=... DM_BENCH_TIME=7` to change).
 
@@ -15,8 +18,8 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use deltamush::intersections::intersecting_face_pairs;
 use deltamush::intersections::triangle_tree::{PosedMesh, TriangleTree};
+use deltamush::intersections::{intersecting_face_pairs, intersecting_face_pairs_near};
 use deltamush::settings::Settings;
 use deltamush::topology::Topology;
 use glam::{DVec3, Vec3};
@@ -41,6 +44,20 @@ fn posed() -> (Topology, Vec<DVec3>) {
         .map(|p| p.as_dvec3())
         .collect();
     (rig.plain.topology().clone(), points)
+}
+
+/// The vertices of the faces of `pairs` and their neighbours (a focus like the resolver's).
+fn focus_around(topology: &Topology, pairs: &[[u32; 2]]) -> Vec<bool> {
+    let mut focus = vec![false; topology.vertex_count()];
+    for &f in pairs.iter().flatten() {
+        for &v in topology.face(f as usize) {
+            focus[v as usize] = true;
+            for &w in topology.neighbors(v) {
+                focus[w as usize] = true;
+            }
+        }
+    }
+    focus
 }
 
 /// Milliseconds since `clock`.
@@ -160,6 +177,20 @@ fn self_intersections(c: &mut Criterion) {
     for pool in &pools {
         phase_row::<5, 4>("new", runs, pool, || new_phases(&topology, &points));
     }
+    let pairs = intersection_reference::face_pairs(&topology, &points);
+    // Every pair's faces, and one pair in 100 (more like the resolver's focus after a sweep).
+    let few: Vec<[u32; 2]> = pairs.iter().step_by(100).copied().collect();
+    let foci = [
+        ("near", focus_around(&topology, &pairs)),
+        ("near 1%", focus_around(&topology, &few)),
+    ];
+    for (name, focus) in &foci {
+        let count = focus.iter().filter(|&&f| f).count();
+        println!(
+            "\"{name}\": {count} of {} vertices in the focus",
+            focus.len()
+        );
+    }
     let mut group = c.benchmark_group("self_intersections");
     group.sample_size(10);
     for pool in &pools {
@@ -172,6 +203,18 @@ fn self_intersections(c: &mut Criterion) {
         group.bench_function(format!("new/{threads}t"), |b| {
             b.iter(|| pool.install(|| intersecting_face_pairs(&topology, black_box(&points))))
         });
+        for (name, focus) in &foci {
+            let old = |points: &[DVec3]| {
+                intersection_reference::face_pairs_near(&topology, points, focus)
+            };
+            let new = |points: &[DVec3]| intersecting_face_pairs_near(&topology, points, focus);
+            group.bench_function(format!("old {name}/{threads}t"), |b| {
+                b.iter(|| pool.install(|| old(black_box(&points))))
+            });
+            group.bench_function(format!("new {name}/{threads}t"), |b| {
+                b.iter(|| pool.install(|| new(black_box(&points))))
+            });
+        }
     }
     group.finish();
 }

@@ -22,6 +22,7 @@ pub use exact::{segment_meets_triangle, triangles_intersect};
 use triangle_tree::{PosedMesh, TriangleTree};
 
 use crate::ccd::box_tree::FocusSplit;
+use crate::ccd::occupancy::{Cell, Occupancy};
 use crate::topology::Topology;
 
 /// Pairs `[f, g]` (`f < g`, input face indices, sorted, unique) of faces of `topology` that
@@ -66,7 +67,22 @@ pub fn intersecting_face_pairs_near(
             .any(|&v| focus[v as usize])
     };
     let count = topology.triangles.len() as u32;
-    let split = FocusSplit::new(count, touches, |t| mesh.triangle_box(t));
+    // A triangle's cell range is that of its corners' cells: one cell per point, made once.
+    let point_cells =
+        |grid: &Occupancy| -> Vec<Cell> { points.par_iter().map(|&p| grid.cell_of(p)).collect() };
+    let may_meet = |grid: &Occupancy, cells: &Vec<Cell>, t: u32| {
+        let [a, b, c] = topology.triangles[t as usize].map(|v| cells[v as usize]);
+        let lo = std::array::from_fn(|k| a[k].min(b[k]).min(c[k]));
+        let hi = std::array::from_fn(|k| a[k].max(b[k]).max(c[k]));
+        grid.may_overlap_cells(lo, hi)
+    };
+    let split = FocusSplit::new(
+        count,
+        touches,
+        |t| mesh.triangle_box(t),
+        point_cells,
+        may_meet,
+    );
     let near_tree = TriangleTree::build(&mesh, &split.near);
     let far_tree = TriangleTree::build(&mesh, &split.far);
     let (mut pairs, across) = rayon::join(

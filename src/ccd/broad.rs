@@ -15,6 +15,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::ccd::box_tree::{BoxTree, FocusSplit};
+use crate::ccd::occupancy::Occupancy;
 
 /// An axis-aligned box; `min > max` on an axis means empty.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -450,7 +451,8 @@ pub fn focused_triangle_pairs(
     let mesh = SweptMesh::at_rest(positions, triangles);
     let item_box = |t: u32| mesh.swept_box(&triangles[t as usize], margin);
     let in_focus = |t: u32| triangles[t as usize].iter().any(|&v| focus[v as usize]);
-    let split = FocusSplit::new(triangles.len() as u32, in_focus, item_box);
+    let may_meet = |grid: &Occupancy, _: &(), t: u32| grid.may_overlap(&item_box(t));
+    let split = FocusSplit::new(triangles.len() as u32, in_focus, item_box, |_| (), may_meet);
     let far_boxes: Vec<Aabb> = split.far.par_iter().map(|&t| item_box(t)).collect();
     let near = (&BoxTree::build(&split.near_boxes), split.near.as_slice());
     let far = (&BoxTree::build(&far_boxes), split.far.as_slice());

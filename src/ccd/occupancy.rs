@@ -1,9 +1,12 @@
 //! A coarse bit grid of the cells that a set of boxes touches: a cheap, conservative test of
 //! whether another box may overlap one of them (never "no" when one does).
 //!
-//! A point's cell is `⌊(p − min) · scale⌋` clamped to the grid, which is monotone in each
-//! coordinate even in floating point; so if two boxes share a point, the cell of that point
-//! lies in both boxes' cell ranges, and a box marked its whole range.
+//! A point's [`Cell`] per axis is 0 below the grid, `CELLS + 1` above it (exact comparisons
+//! with the bounds), and `1 + ⌊(p − min) · scale⌋` (clamped) inside, which is monotone in
+//! each coordinate even in floating point. So a box's cell range is that of its corners
+//! (and a triangle's, the minima and maxima of its corners' cells), and if two boxes share a
+//! point, the cell of that point, inside the grid, lies in both ranges: a marked box marked
+//! it.
 
 use glam::DVec3;
 
@@ -12,8 +15,8 @@ use crate::ccd::broad::Aabb;
 /// Cells per axis.
 const CELLS: usize = 64;
 
-/// The inclusive range of cells of a box, per axis.
-type CellRange = [[usize; 3]; 2];
+/// A point's cell along each axis: 0 below the grid, `1..=CELLS` inside, `CELLS + 1` above.
+pub type Cell = [u8; 3];
 
 /// The cells of a regular grid over the boxes' bounds that hold part of some box.
 #[derive(Clone, Debug)]
@@ -36,41 +39,67 @@ impl Occupancy {
             scale: DVec3::splat(CELLS as f64) / extent,
             bits: vec![0; (CELLS * CELLS * CELLS).div_ceil(64)],
         };
-        let ranges: Vec<CellRange> = boxes.iter().filter_map(|b| grid.cell_range(b)).collect();
-        for range in ranges {
-            for cell in cells(range) {
-                grid.bits[cell / 64] |= 1 << (cell % 64);
-            }
+        let ranges: Vec<_> = boxes
+            .iter()
+            .map(|b| (grid.cell_of(b.min), grid.cell_of(b.max)))
+            .collect();
+        for (lo, hi) in ranges {
+            any_cell(lo, hi, |c| {
+                grid.bits[c / 64] |= 1 << (c % 64);
+                false
+            });
         }
         grid
     }
 
-    /// Whether `b` may overlap one of the boxes (it certainly does not when this is false).
-    pub fn may_overlap(&self, b: &Aabb) -> bool {
-        self.cell_range(b)
-            .is_some_and(|range| cells(range).any(|c| self.bits[c / 64] & (1 << (c % 64)) != 0))
+    /// The cell of `p` (NaN counts as inside: the answers stay conservative).
+    #[inline]
+    pub fn cell_of(&self, p: DVec3) -> Cell {
+        let offset = ((p - self.bounds.min) * self.scale).to_array();
+        let axis = |k: usize| {
+            if p[k] < self.bounds.min[k] {
+                0
+            } else if p[k] > self.bounds.max[k] {
+                CELLS as u8 + 1
+            } else {
+                // Saturating cast: NaN and a rounded-down negative are 0.
+                1 + (offset[k] as usize).min(CELLS - 1) as u8
+            }
+        };
+        [axis(0), axis(1), axis(2)]
     }
 
-    /// The cells of `b`, if it meets the bounds at all.
-    fn cell_range(&self, b: &Aabb) -> Option<CellRange> {
-        if !b.overlaps(&self.bounds) {
-            return None;
-        }
-        // Saturating casts: below the grid (and NaN) is cell 0.
-        let cell = |p: DVec3| {
-            ((p - self.bounds.min) * self.scale)
-                .to_array()
-                .map(|c| (c as usize).min(CELLS - 1))
-        };
-        Some([cell(b.min), cell(b.max)])
+    /// Whether `b` may overlap one of the boxes (it certainly does not when this is false).
+    pub fn may_overlap(&self, b: &Aabb) -> bool {
+        self.may_overlap_cells(self.cell_of(b.min), self.cell_of(b.max))
+    }
+
+    /// Whether a box whose corners lie in the cells `lo` and `hi` may overlap one of the boxes.
+    #[inline]
+    pub fn may_overlap_cells(&self, lo: Cell, hi: Cell) -> bool {
+        any_cell(lo, hi, |c| self.bits[c / 64] & (1 << (c % 64)) != 0)
     }
 }
 
-/// The flat indices of the cells of `range`.
-fn cells([lo, hi]: CellRange) -> impl Iterator<Item = usize> {
-    (lo[2]..=hi[2]).flat_map(move |z| {
-        (lo[1]..=hi[1]).flat_map(move |y| (lo[0]..=hi[0]).map(move |x| (z * CELLS + y) * CELLS + x))
-    })
+/// Whether `f` holds for one of the grid cells (flat indices) from `lo` to `hi`, clamped to
+/// the grid (none when the range misses it), stopping at the first.
+#[inline(always)]
+fn any_cell(lo: Cell, hi: Cell, mut f: impl FnMut(usize) -> bool) -> bool {
+    if (0..3).any(|k| hi[k] == 0 || lo[k] as usize == CELLS + 1 || lo[k] > hi[k]) {
+        return false;
+    }
+    let inside = |c: u8| (c.clamp(1, CELLS as u8) - 1) as usize;
+    let (lo, hi) = (lo.map(inside), hi.map(inside));
+    for z in lo[2]..=hi[2] {
+        for y in lo[1]..=hi[1] {
+            for x in lo[0]..=hi[0] {
+                if f((z * CELLS + y) * CELLS + x) {
+                    return true;
+                }
+            }
+        }
+    }
+    false
 }
 
 #[cfg(test)]
@@ -113,5 +142,8 @@ mod tests {
         assert!(grid.may_overlap(&cube([1.0, 1.0, 1.0], 3.0)));
         assert!(grid.may_overlap(&cube([-1.0, -1.0, -1.0], 1.0)));
         assert!(!Occupancy::new(&[]).may_overlap(&cube([0.0; 3], 1.0)));
+        // Beyond the grid on one side along an axis: never.
+        assert!(!grid.may_overlap(&cube([1.5, 0.0, 0.0], 1.0)));
+        assert!(!grid.may_overlap(&cube([0.0, -2.0, 0.0], 1.0)));
     }
 }

@@ -79,17 +79,35 @@ pub fn face_pairs(topology: &Topology, points: &[DVec3]) -> Vec<[u32; 2]> {
     decide_all(topology, points, &candidates(topology, &boxes, &tree))
 }
 
-/// The old focused check: the pairs of [`face_pairs`] with a triangle touching `focus`.
+/// The old focused check: a hierarchy over the triangles touching `focus` only, queried by
+/// every triangle (pairs of two focus triangles found from both sides, kept once).
 pub fn face_pairs_near(topology: &Topology, points: &[DVec3], focus: &[bool]) -> Vec<[u32; 2]> {
-    let touches = |t: u32| {
-        topology.triangles[t as usize]
-            .iter()
-            .any(|&v| focus[v as usize])
-    };
+    let triangles = &topology.triangles;
+    let touches = |t: u32| triangles[t as usize].iter().any(|&v| focus[v as usize]);
     let boxes = boxes(topology, points);
-    let tree = tree(&boxes);
-    let mut near = candidates(topology, &boxes, &tree);
-    near.retain(|&[a, b]| touches(a) || touches(b));
+    let ids: Vec<u32> = (0..triangles.len() as u32)
+        .filter(|&t| touches(t))
+        .collect();
+    let subset: Vec<Aabb> = ids.iter().map(|&t| boxes[t as usize]).collect();
+    let tree = Bvh::build(&subset);
+    let near: Vec<[u32; 2]> = (0..triangles.len() as u32)
+        .into_par_iter()
+        .fold(Vec::new, |mut out, a| {
+            let a_in_focus = touches(a);
+            tree.query(&boxes[a as usize], |k| {
+                let b = ids[k as usize];
+                if (!a_in_focus || a < b)
+                    && !shares_vertex(&triangles[a as usize], &triangles[b as usize])
+                {
+                    out.push([a.min(b), a.max(b)]);
+                }
+            });
+            out
+        })
+        .reduce(Vec::new, |mut a, b| {
+            a.extend(b);
+            a
+        });
     decide_all(topology, points, &near)
 }
 
