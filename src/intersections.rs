@@ -21,7 +21,7 @@ use rayon::prelude::*;
 pub use exact::{segment_meets_triangle, triangles_intersect};
 use triangle_tree::{PosedMesh, TriangleTree};
 
-use crate::ccd::box_tree::FocusSplit;
+use crate::ccd::focus::FocusSplit;
 use crate::ccd::occupancy::{Cell, Occupancy};
 use crate::topology::Topology;
 

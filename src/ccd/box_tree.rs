@@ -1,6 +1,6 @@
 //! A hierarchy for finding every overlapping pair among many boxes that move every frame.
 //!
-//! Items are sorted along a Morton curve of their box centres (a radix sort), and a complete
+//! Items are sorted along a Morton curve of their box centres ([`crate::ccd::morton`]), and a complete
 //! 4-ary tree is laid over runs of [`WIDTH`] consecutive items: building is one sort and one
 //! bottom-up pass, with no split search, which matters when the boxes are new every frame.
 //! A node stores the boxes of its four children one per SIMD lane, so one child is tested
@@ -16,19 +16,13 @@ use glam::{BVec4A, Vec3A, Vec4};
 use rayon::prelude::*;
 
 use crate::ccd::broad::Aabb;
-use crate::ccd::occupancy::Occupancy;
+use crate::ccd::morton::{MortonGrid, order_by_code};
 
 /// Children per node, and items per leaf: one SIMD lane each.
 pub const WIDTH: usize = 4;
 
 /// Node pairs expanded from the roots before the descent goes parallel.
 const PARALLEL_PAIRS: usize = 256;
-
-/// Bits of the Morton code per axis.
-const MORTON_BITS: u32 = 10;
-
-/// Bits sorted per pass of the radix sort of the Morton codes (three passes).
-const RADIX_BITS: u32 = 10;
 
 /// A single-precision box; `min > max` on an axis means empty. A [`BoxTree`] takes its
 /// items' boxes in this form: each must hold its item's double-precision box (see
@@ -188,15 +182,7 @@ impl BoxTree {
     /// Builds the hierarchy over `boxes` (item `i` is `boxes[i]`), sorted by the Morton code
     /// of their centres on `grid` (ties by id).
     pub fn build_on(grid: &MortonGrid, boxes: &[Box32]) -> Self {
-        let keys: Vec<u64> = boxes
-            .par_iter()
-            .enumerate()
-            .map(|(i, b)| (u64::from(grid.code((b.min + b.max) * 0.5)) << 32) | i as u64)
-            .collect();
-        let order: Vec<u32> = radix_sort(keys, 3 * MORTON_BITS)
-            .into_iter()
-            .map(|key| key as u32)
-            .collect();
+        let order = order_by_code(boxes.par_iter().map(|b| grid.code((b.min + b.max) * 0.5)));
         if order.is_empty() {
             return Self {
                 order,
@@ -299,52 +285,6 @@ impl BoxTree {
     }
 }
 
-/// The items of a search restricted to pairs with at least one flagged item: the flagged
-/// items (`near`, with their boxes) and the other items that may meet one of them (`far`, by
-/// a coarse [`Occupancy`] grid of the near boxes). The pairs are those of `near` against
-/// itself and against `far`: past a few bit tests per item, the cost follows the number of
-/// flagged items.
-#[derive(Clone, Debug)]
-pub struct FocusSplit {
-    /// The flagged items.
-    pub near: Vec<u32>,
-    /// Their boxes.
-    pub near_boxes: Vec<Aabb>,
-    /// The other items that may overlap a flagged one.
-    pub far: Vec<u32>,
-}
-
-impl FocusSplit {
-    /// Splits the items `0..count`: `flagged(i)`, box `item_box(i)` (made for the flagged
-    /// ones). An unflagged item is far when `may_meet(grid, &prepared, i)` says it may meet the
-    /// near boxes of `grid` (never false when it does); `prepare(grid)` is made once first.
-    pub fn new<P: Sync>(
-        count: u32,
-        flagged: impl Fn(u32) -> bool + Sync,
-        item_box: impl Fn(u32) -> Aabb + Sync,
-        prepare: impl FnOnce(&Occupancy) -> P,
-        may_meet: impl Fn(&Occupancy, &P, u32) -> bool + Sync,
-    ) -> Self {
-        let flags: Vec<bool> = (0..count).into_par_iter().map(&flagged).collect();
-        let near: Vec<u32> = (0..count)
-            .into_par_iter()
-            .filter(|&i| flags[i as usize])
-            .collect();
-        let near_boxes: Vec<Aabb> = near.par_iter().map(|&i| item_box(i)).collect();
-        let grid = Occupancy::new(&near_boxes);
-        let prepared = prepare(&grid);
-        let far = (0..count)
-            .into_par_iter()
-            .filter(|&i| !flags[i as usize] && may_meet(&grid, &prepared, i))
-            .collect();
-        Self {
-            near,
-            near_boxes,
-            far,
-        }
-    }
-}
-
 /// One traversal: tree `a` against tree `b` (the same tree when `same`).
 struct Walk<'t> {
     a: &'t BoxTree,
@@ -432,77 +372,6 @@ impl Walk<'_> {
             self.expand(leaf_pair, visit, &mut |_| {});
         }
     }
-}
-
-/// A cubic grid of `2^10` cells per axis over a box, numbering its cells along a Morton
-/// curve (nearby cells get nearby numbers, mostly).
-#[derive(Clone, Copy, Debug)]
-pub struct MortonGrid {
-    origin: Vec3A,
-    scale: f32,
-}
-
-impl MortonGrid {
-    /// The grid over `bounds` (its longest side split in `2^10`).
-    pub fn new(bounds: &Aabb) -> Self {
-        let cells = f64::from(1u32 << MORTON_BITS);
-        let extent = (bounds.max - bounds.min).max_element();
-        Self {
-            origin: bounds.min.as_vec3a(),
-            scale: (cells / extent.max(f64::MIN_POSITIVE)) as f32,
-        }
-    }
-
-    /// The Morton code (30 bits) of the cell of `p`; points outside the grid (and NaN) go
-    /// to an edge cell.
-    #[inline]
-    pub fn code(&self, p: Vec3A) -> u32 {
-        // Saturating casts: below the grid (and NaN) is cell 0.
-        let cell = ((p - self.origin) * self.scale)
-            .to_array()
-            .map(|c| c as u32);
-        morton_code(cell)
-    }
-}
-
-/// `keys` sorted by their high 32 bits, of which only the low `bits` may be set; ties keep
-/// their order (a least-significant-digit radix sort, each pass moving whole keys).
-fn radix_sort(mut keys: Vec<u64>, bits: u32) -> Vec<u64> {
-    let mut next = vec![0u64; keys.len()];
-    let digit_mask = (1u64 << RADIX_BITS) - 1;
-    for shift in (32..32 + bits).step_by(RADIX_BITS as usize) {
-        let digit = |key: u64| ((key >> shift) & digit_mask) as usize;
-        let mut starts = vec![0usize; 1 << RADIX_BITS];
-        for &key in &keys {
-            starts[digit(key)] += 1;
-        }
-        let mut sum = 0;
-        for s in &mut starts {
-            (*s, sum) = (sum, sum + *s);
-        }
-        for &key in &keys {
-            let d = digit(key);
-            next[starts[d]] = key;
-            starts[d] += 1;
-        }
-        std::mem::swap(&mut keys, &mut next);
-    }
-    keys
-}
-
-/// The Morton code of a cell (each coordinate clamped to [`MORTON_BITS`] bits).
-fn morton_code(cell: [u32; 3]) -> u32 {
-    let max = (1 << MORTON_BITS) - 1;
-    let [x, y, z] = cell.map(|c| spread_bits(c.min(max)));
-    (x << 2) | (y << 1) | z
-}
-
-/// The 10 low bits of `v` moved to every third bit.
-fn spread_bits(v: u32) -> u32 {
-    let v = (v | (v << 16)) & 0x0300_00ff;
-    let v = (v | (v << 8)) & 0x0300_f00f;
-    let v = (v | (v << 4)) & 0x030c_30c3;
-    (v | (v << 2)) & 0x0924_9249
 }
 
 #[cfg(test)]

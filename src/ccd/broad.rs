@@ -14,7 +14,8 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::ccd::box_tree::{BoxTree, FocusSplit};
+use crate::ccd::box_tree::BoxTree;
+use crate::ccd::focus::FocusSplit;
 use crate::ccd::occupancy::Occupancy;
 
 /// An axis-aligned box; `min > max` on an axis means empty.

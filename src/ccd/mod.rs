@@ -5,9 +5,14 @@
 //! - [`broad`]: swept-box broad phase (BVH) built and queried in parallel.
 //! - [`box_tree`]: a Morton-ordered 4-wide box tree for every overlapping pair of boxes
 //!   that move every frame (the static mode and the static self-intersection check).
+//! - [`morton`]: Morton codes of points and the radix sort by them (the box tree's order).
 //! - [`occupancy`]: a coarse bit grid of boxes, to keep only what may meet a focus region.
+//! - [`focus`]: the split of a search restricted to a focus region (flagged items and the
+//!   others that may meet them).
 
 pub mod box_tree;
 pub mod broad;
+pub mod focus;
+pub mod morton;
 pub mod narrow;
 pub mod occupancy;

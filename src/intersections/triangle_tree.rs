@@ -6,8 +6,9 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::filter::{FilterScale, filtered_triangles_intersect};
-use crate::ccd::box_tree::{Box32, BoxTree, MortonGrid};
+use crate::ccd::box_tree::{Box32, BoxTree};
 use crate::ccd::broad::{Aabb, shares_vertex};
+use crate::ccd::morton::MortonGrid;
 use crate::topology::Topology;
 
 /// A mesh at some positions, with what every check on it shares.
@@ -76,11 +77,6 @@ impl<'a> PosedMesh<'a> {
     pub fn triangle_box32(&self, t: u32) -> Box32 {
         let [a, b, c] = self.topology.triangles[t as usize].map(|v| &self.point_boxes[v as usize]);
         a.union(b).union(c)
-    }
-
-    /// The bounding boxes of the triangles `ids`.
-    pub fn triangle_boxes(&self, ids: &[u32]) -> Vec<Aabb> {
-        ids.par_iter().map(|&t| self.triangle_box(t)).collect()
     }
 
     /// The welded corners of input face `f`.
