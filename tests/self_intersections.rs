@@ -41,7 +41,7 @@ fn random_topology(seed: u64, vertices: usize, faces: usize) -> Topology {
         indices: &indices,
     };
     let topology = Topology::build(&rest, faces, -1.0).expect("topology");
-    assert!(topology.triangles.len() > faces.sizes.unwrap().len());
+    assert!(topology.triangles.len() >= faces.sizes.unwrap().len());
     topology
 }
 
@@ -228,5 +228,14 @@ fn posed_characters_equal_the_old_check() {
                 assert!(old.len() > 100, "{label}: {}", old.len());
             }
         }
+    }
+}
+
+#[test]
+fn tiny_meshes() {
+    for faces in [0, 1, 2, 5] {
+        let topology = random_topology(11 + faces as u64, 12, faces);
+        let points = cube_points(&mut Lcg(faces as u64), 12);
+        assert_equals_brute_force(&topology, &points, &format!("{faces} faces"));
     }
 }
