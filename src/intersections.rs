@@ -8,8 +8,8 @@
 //!   ([`crate::ccd::box_tree`]), whose overlapping pairs are decided as they are found.
 //!
 //! Touching counts as intersecting. The answer is the same as deciding every triangle pair
-//! with [`triangles_intersect`]: the hierarchy only skips pairs whose boxes are disjoint,
-//! and the filter only answers where it is certain.
+//! whose boxes overlap with [`triangles_intersect`] (the old check): the hierarchy only skips
+//! pairs whose boxes are disjoint, and the filter only answers where it is certain.
 
 pub mod exact;
 pub mod filter;
@@ -71,10 +71,7 @@ pub fn intersecting_face_pairs_near(
     let point_cells =
         |grid: &Occupancy| -> Vec<Cell> { points.par_iter().map(|&p| grid.cell_of(p)).collect() };
     let may_meet = |grid: &Occupancy, cells: &Vec<Cell>, t: u32| {
-        let [a, b, c] = topology.triangles[t as usize].map(|v| cells[v as usize]);
-        let lo = std::array::from_fn(|k| a[k].min(b[k]).min(c[k]));
-        let hi = std::array::from_fn(|k| a[k].max(b[k]).max(c[k]));
-        grid.may_overlap_cells(lo, hi)
+        grid.may_overlap_points(&topology.triangles[t as usize].map(|v| cells[v as usize]))
     };
     let split = FocusSplit::new(
         count,

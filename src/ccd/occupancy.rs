@@ -74,6 +74,20 @@ impl Occupancy {
         self.may_overlap_cells(self.cell_of(b.min), self.cell_of(b.max))
     }
 
+    /// Whether the box of points lying in the cells `cells` may overlap one of the boxes
+    /// (its cell range is theirs: the cell map is monotone).
+    #[inline]
+    pub fn may_overlap_points(&self, cells: &[Cell]) -> bool {
+        let (mut lo, mut hi) = ([u8::MAX; 3], [0; 3]);
+        for cell in cells {
+            for k in 0..3 {
+                lo[k] = lo[k].min(cell[k]);
+                hi[k] = hi[k].max(cell[k]);
+            }
+        }
+        self.may_overlap_cells(lo, hi)
+    }
+
     /// Whether a box whose corners lie in the cells `lo` and `hi` may overlap one of the boxes.
     #[inline]
     pub fn may_overlap_cells(&self, lo: Cell, hi: Cell) -> bool {
