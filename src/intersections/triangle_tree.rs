@@ -1,6 +1,7 @@
-//! Triangles of a mesh in a [`BoxTree`], each with its plane, and the face pairs of those that
-//! intersect: candidates are decided as the traversal finds them (faces sharing a welded
-//! vertex first, then the filtered exact test), so no candidate list is ever stored.
+//! Triangles of a mesh in a [`BoxTree`], with their corner and face ids in leaf order, and the
+//! face pairs of those that intersect: candidates are decided as the traversal finds them
+//! (faces sharing a welded vertex first, then the filtered exact test, whose planes are made
+//! per candidate), so no candidate list is ever stored.
 
 use glam::DVec3;
 use rayon::prelude::*;
