@@ -8,8 +8,8 @@
 //!   ([`crate::ccd::box_tree`]), whose overlapping pairs are decided as they are found.
 //!
 //! Touching counts as intersecting. The answer is the same as deciding every triangle pair
-//! with [`triangles_intersect`]: the hierarchy only skips pairs whose boxes are disjoint,
-//! and the filter only answers where it is certain.
+//! whose boxes overlap with [`triangles_intersect`] (the old check): the hierarchy only skips
+//! pairs whose boxes are disjoint, and the filter only answers where it is certain.
 
 pub mod exact;
 pub mod filter;
@@ -21,7 +21,8 @@ use rayon::prelude::*;
 pub use exact::{segment_meets_triangle, triangles_intersect};
 use triangle_tree::{PosedMesh, TriangleTree};
 
-use crate::ccd::box_tree::FocusSplit;
+use crate::ccd::focus::FocusSplit;
+use crate::ccd::occupancy::{Cell, Occupancy};
 use crate::topology::Topology;
 
 /// Pairs `[f, g]` (`f < g`, input face indices, sorted, unique) of faces of `topology` that
@@ -66,7 +67,19 @@ pub fn intersecting_face_pairs_near(
             .any(|&v| focus[v as usize])
     };
     let count = topology.triangles.len() as u32;
-    let split = FocusSplit::new(count, touches, |t| mesh.triangle_box(t));
+    // A triangle's cell range is that of its corners' cells: one cell per point, made once.
+    let point_cells =
+        |grid: &Occupancy| -> Vec<Cell> { points.par_iter().map(|&p| grid.cell_of(p)).collect() };
+    let may_meet = |grid: &Occupancy, cells: &Vec<Cell>, t: u32| {
+        grid.may_overlap_points(&topology.triangles[t as usize].map(|v| cells[v as usize]))
+    };
+    let split = FocusSplit::new(
+        count,
+        touches,
+        |t| mesh.triangle_box(t),
+        point_cells,
+        may_meet,
+    );
     let near_tree = TriangleTree::build(&mesh, &split.near);
     let far_tree = TriangleTree::build(&mesh, &split.far);
     let (mut pairs, across) = rayon::join(
