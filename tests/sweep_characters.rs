@@ -102,3 +102,32 @@ fn delta_scales_change_smoothly_between_frames() {
     println!("huesitos 0.3..0.9 s at 30 fps: delta-scale change max {max:.3}, mean {mean:.4}");
     assert!(mean < 0.1, "mean change {mean}");
 }
+
+/// The resolved result does not depend on the thread count: the broad phase's parallel
+/// traversal may find candidates in any order, and events at equal times are taken in a
+/// canonical one (MakeHuman's fists, hundreds of events).
+#[test]
+fn resolution_is_the_same_on_one_and_two_threads() {
+    let results: Vec<(Vec<glam::Vec3>, u64)> = [1, 2]
+        .into_iter()
+        .map(|threads| {
+            let settings = Settings {
+                thread_count: threads,
+                ..Settings::default()
+            };
+            let mut rig = rig("MakeHuman_female_game_engine.glb", &settings);
+            let bones = rig.bones(0, 9.0);
+            rig.evaluate_ours(&bones);
+            (
+                rig.ours.welded_positions().to_vec(),
+                rig.ours.report().event_count,
+            )
+        })
+        .collect();
+    assert!(results[0].1 > 100, "{} events", results[0].1);
+    assert_eq!(results[0].1, results[1].1);
+    assert!(
+        results[0].0 == results[1].0,
+        "positions differ between 1 and 2 threads"
+    );
+}

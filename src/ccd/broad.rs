@@ -78,9 +78,6 @@ const LEAF_SIZE: usize = 4;
 /// Subtrees with more items than this are built in parallel.
 const PARALLEL_BUILD_THRESHOLD: usize = 4096;
 
-/// Queries handed to one rayon task at a time.
-const QUERY_CHUNK: usize = 256;
-
 /// One node of a [`Bvh`]: a leaf when `count > 0` (items `order[first..first + count]`),
 /// otherwise an inner node whose left child follows it and whose right child is `first`.
 #[derive(Clone, Copy, Debug)]
@@ -337,9 +334,10 @@ pub fn swept_candidates(mesh: &SweptMesh<'_>, margin: f64, keep_static: bool) ->
 }
 
 /// [`swept_candidates`] restricted to pairs with at least one vertex flagged in `focus`.
-/// The hierarchies hold only the elements touching the focus, and every element queries
-/// them: far from the focus a query ends at the root box, so the cost follows the size of
-/// the focus region rather than the mesh.
+/// The elements touching the focus are "near"; the others whose boxes may meet a near one (by
+/// an [`Occupancy`] grid of the near boxes) are "far"; box trees over those find the near
+/// pairs and the near-far pairs, so past a few bit tests per element, the cost follows the
+/// size of the focus region rather than the mesh.
 pub fn focused_candidates(
     mesh: &SweptMesh<'_>,
     margin: f64,
@@ -347,52 +345,9 @@ pub fn focused_candidates(
     focus: &[bool],
 ) -> Candidates {
     let active = |ids: &[u32]| keep_static || ids.iter().any(|&v| mesh.moves(v));
-    let in_focus = |ids: &[u32]| ids.iter().any(|&v| focus[v as usize]);
     let (vertex_face, edge_edge) = rayon::join(
-        || {
-            let triangle_boxes = mesh.triangle_boxes(margin);
-            let vertex_boxes = mesh.vertex_boxes(margin);
-            let focus_triangles = FocusTree::new(&triangle_boxes, |t| in_focus(&mesh.triangles[t]));
-            let focus_vertices = FocusTree::new(&vertex_boxes, |v| focus[v]);
-            // Every vertex against the focus triangles ...
-            let mut pairs = collect_pairs(mesh.start.len(), |v, out| {
-                focus_triangles.query(&vertex_boxes[v as usize], |t| {
-                    let tri = &mesh.triangles[t as usize];
-                    if !tri.contains(&v) && active(&[v, tri[0], tri[1], tri[2]]) {
-                        out.push([v, t]);
-                    }
-                });
-            });
-            // ... and every other triangle against the focus vertices.
-            pairs.extend(collect_pairs(mesh.triangles.len(), |t, out| {
-                let tri = &mesh.triangles[t as usize];
-                if in_focus(tri) {
-                    return;
-                }
-                focus_vertices.query(&triangle_boxes[t as usize], |v| {
-                    if !tri.contains(&v) && active(&[v, tri[0], tri[1], tri[2]]) {
-                        out.push([v, t]);
-                    }
-                });
-            }));
-            pairs
-        },
-        || {
-            let edge_boxes = mesh.edge_boxes(margin);
-            let focus_edges = FocusTree::new(&edge_boxes, |e| in_focus(&mesh.edges[e]));
-            collect_pairs(mesh.edges.len(), |a, out| {
-                let ea = mesh.edges[a as usize];
-                let a_in_focus = in_focus(&ea);
-                focus_edges.query(&edge_boxes[a as usize], |b| {
-                    let eb = mesh.edges[b as usize];
-                    // Both in focus: found from both sides, reported once (a < b).
-                    let once = !a_in_focus || a < b;
-                    if once && !shares_vertex(&ea, &eb) && active(&[ea[0], ea[1], eb[0], eb[1]]) {
-                        out.push([a.min(b), a.max(b)]);
-                    }
-                });
-            })
-        },
+        || focused_vertex_face(mesh, margin, focus, &active),
+        || focused_edge_edge(mesh, margin, focus, &active),
     );
     Candidates {
         vertex_face,
@@ -400,30 +355,134 @@ pub fn focused_candidates(
     }
 }
 
-/// A [`Bvh`] over a subset of the items of a box list, answering with the items' own ids.
-struct FocusTree {
-    tree: Bvh,
-    ids: Vec<u32>,
+/// The vertex-face pairs of [`focused_candidates`]: focus vertices against the triangles that
+/// touch the focus or may meet it, and the other vertices that may meet it against the
+/// triangles touching it.
+fn focused_vertex_face(
+    mesh: &SweptMesh<'_>,
+    margin: f64,
+    focus: &[bool],
+    active: &(impl Fn(&[u32]) -> bool + Sync),
+) -> Vec<[u32; 2]> {
+    let vertex_box = |v: u32| mesh.swept_box(&[v], margin);
+    let triangle_box = |t: u32| mesh.swept_box(&mesh.triangles[t as usize], margin);
+    let vertex_near = |v: u32| focus[v as usize];
+    let triangle_near = |t: u32| {
+        mesh.triangles[t as usize]
+            .iter()
+            .any(|&v| focus[v as usize])
+    };
+    let (vertex_count, triangle_count) = (mesh.start.len() as u32, mesh.triangles.len() as u32);
+    let near_vertices = Subset::new(flagged_ids(vertex_count, vertex_near), vertex_box);
+    let near_triangles = Subset::new(flagged_ids(triangle_count, triangle_near), triangle_box);
+    let grid = Occupancy::new(&[near_vertices.boxes(), near_triangles.boxes()].concat());
+    let far_vertices = flagged_ids(vertex_count, |v| {
+        !vertex_near(v) && grid.may_overlap(&vertex_box(v))
+    });
+    let far_triangles = flagged_ids(triangle_count, |t| {
+        !triangle_near(t) && grid.may_overlap(&triangle_box(t))
+    });
+    let far_vertices = Subset::new(far_vertices, vertex_box);
+    let far_triangles = Subset::new(far_triangles, triangle_box);
+    let accept = |v: u32, t: u32| {
+        let tri = &mesh.triangles[t as usize];
+        let fresh = !tri.contains(&v) && active(&[v, tri[0], tri[1], tri[2]]);
+        (fresh && vertex_box(v).overlaps(&triangle_box(t))).then_some([v, t])
+    };
+    let mut pairs = overlapping_items(&near_vertices, Some(&near_triangles), accept);
+    pairs.extend(overlapping_items(
+        &near_vertices,
+        Some(&far_triangles),
+        accept,
+    ));
+    pairs.extend(overlapping_items(
+        &far_vertices,
+        Some(&near_triangles),
+        accept,
+    ));
+    pairs
 }
 
-impl FocusTree {
-    /// The hierarchy over the items `i` of `boxes` with `keep(i)`.
-    fn new(boxes: &[Aabb], keep: impl Fn(usize) -> bool + Sync) -> Self {
-        let ids: Vec<u32> = (0..boxes.len() as u32)
-            .into_par_iter()
-            .filter(|&i| keep(i as usize))
-            .collect();
-        let subset: Vec<Aabb> = ids.iter().map(|&i| boxes[i as usize]).collect();
-        Self {
-            tree: Bvh::build(&subset),
-            ids,
-        }
+/// The edge-edge pairs of [`focused_candidates`]: edges touching the focus against each other
+/// and against the other edges that may meet them.
+fn focused_edge_edge(
+    mesh: &SweptMesh<'_>,
+    margin: f64,
+    focus: &[bool],
+    active: &(impl Fn(&[u32]) -> bool + Sync),
+) -> Vec<[u32; 2]> {
+    let edge_box = |e: u32| mesh.swept_box(&mesh.edges[e as usize], margin);
+    let near = |e: u32| mesh.edges[e as usize].iter().any(|&v| focus[v as usize]);
+    let count = mesh.edges.len() as u32;
+    let near_edges = Subset::new(flagged_ids(count, near), edge_box);
+    let grid = Occupancy::new(near_edges.boxes());
+    let far = flagged_ids(count, |e| !near(e) && grid.may_overlap(&edge_box(e)));
+    let far_edges = Subset::new(far, edge_box);
+    let accept = |a: u32, b: u32| {
+        let (ea, eb) = (mesh.edges[a as usize], mesh.edges[b as usize]);
+        let fresh = !shares_vertex(&ea, &eb) && active(&[ea[0], ea[1], eb[0], eb[1]]);
+        (fresh && edge_box(a).overlaps(&edge_box(b))).then_some([a.min(b), a.max(b)])
+    };
+    let mut pairs = overlapping_items(&near_edges, None, accept);
+    pairs.extend(overlapping_items(&near_edges, Some(&far_edges), accept));
+    pairs
+}
+
+/// The ids `i < count` with `flagged(i)`, in order.
+fn flagged_ids(count: u32, flagged: impl Fn(u32) -> bool + Sync) -> Vec<u32> {
+    (0..count).into_par_iter().filter(|&i| flagged(i)).collect()
+}
+
+/// A box tree over some elements, with the element id and box of each of its items.
+struct Subset {
+    ids: Vec<u32>,
+    boxes: Vec<Aabb>,
+    tree: BoxTree,
+}
+
+impl Subset {
+    /// The tree over the elements `ids`, element `i` having the box `item_box(i)`.
+    fn new(ids: Vec<u32>, item_box: impl Fn(u32) -> Aabb + Sync) -> Self {
+        let boxes = ids.par_iter().map(|&i| item_box(i)).collect();
+        Self::with_boxes(ids, boxes)
     }
 
-    /// Calls `visit` with the id of every kept item whose box overlaps `query`.
-    fn query(&self, query: &Aabb, mut visit: impl FnMut(u32)) {
-        self.tree.query(query, |k| visit(self.ids[k as usize]));
+    /// The tree over the elements `ids` whose boxes are `boxes` (one each, in order).
+    fn with_boxes(ids: Vec<u32>, boxes: Vec<Aabb>) -> Self {
+        let tree = BoxTree::build(&boxes);
+        Self { ids, boxes, tree }
     }
+
+    /// The boxes of the elements, in the order of their ids.
+    fn boxes(&self) -> &[Aabb] {
+        &self.boxes
+    }
+
+    /// The element id of tree position `k`.
+    fn id(&self, k: u32) -> u32 {
+        self.ids[self.tree.order()[k as usize] as usize]
+    }
+}
+
+/// The pairs `accept(a, b)` keeps among the elements `a` of `first` and `b` of `second`
+/// (`None`: of `first` too, each unordered pair once) whose tree boxes overlap.
+fn overlapping_items(
+    first: &Subset,
+    second: Option<&Subset>,
+    accept: impl Fn(u32, u32) -> Option<[u32; 2]> + Sync,
+) -> Vec<[u32; 2]> {
+    let keep = |out: &mut Vec<[u32; 2]>, a: u32, b: u32| out.extend(accept(a, b));
+    let found = match second {
+        None => first
+            .tree
+            .self_overlaps(Vec::new, |out, i, j| keep(out, first.id(i), first.id(j))),
+        Some(second) => first
+            .tree
+            .cross_overlaps(&second.tree, Vec::new, |out, i, j| {
+                keep(out, first.id(i), second.id(j))
+            }),
+    };
+    found.concat()
 }
 
 /// Pairs `[a, b]` (`a < b`) of triangles sharing no vertex whose boxes, inflated by `margin`,
@@ -435,10 +494,9 @@ pub fn overlapping_triangle_pairs(
     margin: f64,
 ) -> Vec<[u32; 2]> {
     let mesh = SweptMesh::at_rest(positions, triangles);
-    let boxes = mesh.triangle_boxes(margin);
-    let all: Vec<u32> = (0..triangles.len() as u32).collect();
-    let overlap = |a: u32, b: u32| boxes[a as usize].overlaps(&boxes[b as usize]);
-    separate_pairs(triangles, overlap, (&BoxTree::build(&boxes), &all), None)
+    let item_box = |t: u32| mesh.swept_box(&triangles[t as usize], margin);
+    let all = Subset::new((0..triangles.len() as u32).collect(), item_box);
+    overlapping_items(&all, None, separate_triangles(triangles, item_box))
 }
 
 /// [`overlapping_triangle_pairs`] restricted to pairs in which a triangle has a vertex
@@ -454,63 +512,30 @@ pub fn focused_triangle_pairs(
     let in_focus = |t: u32| triangles[t as usize].iter().any(|&v| focus[v as usize]);
     let may_meet = |grid: &Occupancy, _: &(), t: u32| grid.may_overlap(&item_box(t));
     let split = FocusSplit::new(triangles.len() as u32, in_focus, item_box, |_| (), may_meet);
-    let far_boxes: Vec<Aabb> = split.far.par_iter().map(|&t| item_box(t)).collect();
-    let near = (&BoxTree::build(&split.near_boxes), split.near.as_slice());
-    let far = (&BoxTree::build(&far_boxes), split.far.as_slice());
-    let overlap = |a: u32, b: u32| item_box(a).overlaps(&item_box(b));
-    let mut pairs = separate_pairs(triangles, overlap, near, None);
-    pairs.extend(separate_pairs(triangles, overlap, near, Some(far)));
+    let near = Subset::with_boxes(split.near, split.near_boxes);
+    let far = Subset::new(split.far, item_box);
+    let accept = separate_triangles(triangles, item_box);
+    let mut pairs = overlapping_items(&near, None, &accept);
+    pairs.extend(overlapping_items(&near, Some(&far), &accept));
     pairs
 }
 
-/// A hierarchy over some triangles, with the triangle id of each of its items.
-type TriangleSubset<'a> = (&'a BoxTree, &'a [u32]);
-
-/// The pairs `[a, b]` (`a < b`) of triangles sharing no vertex among the overlapping items of
-/// `first` against `second` (`None`: against itself), whose double-precision boxes overlap
-/// (`overlap(a, b)`: the hierarchy's single-precision boxes are rounded outward).
-fn separate_pairs(
+/// The test of a pair of triangles `[a, b]`: kept as `[min, max]` when they share no vertex
+/// and their double-precision boxes overlap (the trees' single-precision boxes are rounded
+/// outward, so they may overlap when these do not).
+fn separate_triangles(
     triangles: &[[u32; 3]],
-    overlap: impl Fn(u32, u32) -> bool + Sync,
-    first: TriangleSubset<'_>,
-    second: Option<TriangleSubset<'_>>,
-) -> Vec<[u32; 2]> {
-    let id = |(tree, ids): TriangleSubset<'_>, k: u32| ids[tree.order()[k as usize] as usize];
-    let push = |out: &mut Vec<[u32; 2]>, a: u32, b: u32| {
-        if !shares_vertex(&triangles[a as usize], &triangles[b as usize]) && overlap(a, b) {
-            out.push([a.min(b), a.max(b)]);
-        }
-    };
-    let found = match second {
-        None => first.0.self_overlaps(Vec::new, |out, i, j| {
-            push(out, id(first, i), id(first, j));
-        }),
-        Some(second) => first.0.cross_overlaps(second.0, Vec::new, |out, i, j| {
-            push(out, id(first, i), id(second, j));
-        }),
-    };
-    found.concat()
+    item_box: impl Fn(u32) -> Aabb + Sync,
+) -> impl Fn(u32, u32) -> Option<[u32; 2]> + Sync {
+    move |a, b| {
+        let apart = !shares_vertex(&triangles[a as usize], &triangles[b as usize]);
+        (apart && item_box(a).overlaps(&item_box(b))).then_some([a.min(b), a.max(b)])
+    }
 }
 
 /// Whether two elements (vertex lists) have a vertex in common.
 pub fn shares_vertex(a: &[u32], b: &[u32]) -> bool {
     a.iter().any(|v| b.contains(v))
-}
-
-/// Runs `query(i, out)` for every `i < count` in parallel chunks and concatenates the pairs.
-fn collect_pairs(count: usize, query: impl Fn(u32, &mut Vec<[u32; 2]>) + Sync) -> Vec<[u32; 2]> {
-    let chunks: Vec<Vec<[u32; 2]>> = (0..count.div_ceil(QUERY_CHUNK))
-        .into_par_iter()
-        .map(|chunk| {
-            let mut out = Vec::new();
-            let end = ((chunk + 1) * QUERY_CHUNK).min(count);
-            for i in chunk * QUERY_CHUNK..end {
-                query(i as u32, &mut out);
-            }
-            out
-        })
-        .collect();
-    chunks.concat()
 }
 
 /// Every distinct edge of `triangles`, `[a, b]` with `a < b`, sorted.

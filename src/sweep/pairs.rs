@@ -29,12 +29,16 @@ impl Pair {
 }
 
 /// All candidate pairs of the motion of `mesh`, boxes inflated by `margin`; pairs in which no
-/// vertex moves are left out, and with a `focus`, pairs without a vertex in it.
+/// vertex moves are left out, and with a `focus`, pairs without a vertex in it. Sorted
+/// (vertex-face pairs first), whatever the thread count.
 pub fn candidate_pairs(mesh: &SweptMesh<'_>, margin: f64, focus: Option<&[bool]>) -> Vec<Pair> {
-    let found = match focus {
+    let mut found = match focus {
         Some(focus) => focused_candidates(mesh, margin, false, focus),
         None => swept_candidates(mesh, margin, false),
     };
+    // The broad phase's order depends on how its parallel traversal was split; events at
+    // equal times are taken in pair order, so a canonical order keeps results reproducible.
+    found.sort();
     let vertex_face = found.vertex_face.par_iter().map(|&[v, t]| {
         let [a, b, c] = mesh.triangles[t as usize];
         Pair {
