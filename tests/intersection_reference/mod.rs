@@ -112,9 +112,8 @@ pub fn face_pairs_near(topology: &Topology, points: &[DVec3], focus: &[bool]) ->
 }
 
 /// Every triangle pair whose boxes overlap, decided exactly, no hierarchy (small meshes only).
-/// The box test stays: the old check only ever asked the exact test about such pairs, and on
-/// a triangle with coincident corners the exact test can report a far-away triangle as
-/// touching (its coplanar branch projects segments that are not in one plane).
+/// The box test stays: the old check only ever asked the exact test about such pairs. (The
+/// exact test is exact for degenerate triangles too, so it only saves time.)
 pub fn brute_force(topology: &Topology, points: &[DVec3]) -> Vec<[u32; 2]> {
     brute_force_near(topology, points, &vec![true; points.len()])
 }
