@@ -35,7 +35,7 @@ for asset, seconds in wall.items():
     new = sum(f["intersections"]["result_new"] for f in frames)
     events = sum(f["events"] for f in frames)
     ms = statistics.median(f["milliseconds"] for f in frames)
-    print(f"| {asset} | {r['animation']} | {len(frames)} | {r['rest_intersections']} | {col('skinning')} | "
+    print(f"| {asset} | {r["animation"].replace("|", "\\|")} | {len(frames)} | {r['rest_intersections']} | {col('skinning')} | "
           f"{col('mush')} | {col('delta_mush')} | {col('result')} | {new} | {sum(beyond)} "
           f"({sum(1 for b in beyond if b)}) | {events} | {ms:.1f} | {float(seconds):.2f} s |")
 PY

@@ -109,9 +109,8 @@ impl Plane {
 
 /// Whether the closed triangles share a point, deciding the clear cases in floating point
 /// (`scale` from [`FilterScale::of_bounds`] of a box holding the corners): the answer of
-/// [`triangles_intersect`] on pairs whose boxes overlap, and false on the others. (Those are
-/// all the old check asked it about; on a triangle with coincident corners it can report a
-/// far-away triangle as touching, so the others must not reach it.)
+/// [`triangles_intersect`] on pairs whose boxes overlap, and false on the others (which
+/// cannot share a point).
 pub fn filtered_triangles_intersect(t: &[DVec3; 3], u: &[DVec3; 3], scale: FilterScale) -> bool {
     let of_u = Plane::new(t).sides(u, scale);
     if strictly_one_side(of_u) {
