@@ -55,8 +55,9 @@ impl EvaluationReport {
 
 /// Where evaluation work runs.
 enum Threads {
-    /// On the calling thread only.
-    Caller,
+    /// On the calling thread only: the per-vertex loops run there unsplit, and the code
+    /// that splits work with rayon itself (collision resolution) runs in this one-thread pool.
+    Caller(rayon::ThreadPool),
     /// On rayon's global pool.
     Global,
     /// On a pool owned by the deformer.
@@ -66,31 +67,42 @@ enum Threads {
 impl Threads {
     /// Threads for a `thread_count` setting (0 = global pool, 1 = the caller's thread).
     fn new(thread_count: u32) -> Result<Self> {
-        match thread_count {
-            0 => Ok(Self::Global),
-            1 => Ok(Self::Caller),
-            n => rayon::ThreadPoolBuilder::new()
+        let pool = |n: u32| {
+            rayon::ThreadPoolBuilder::new()
                 .num_threads(n as usize)
                 .build()
-                .map(Self::Pool)
-                .map_err(|e| Error::new(ErrorKind::Internal, format!("thread pool of {n}: {e}"))),
+                .map_err(|e| Error::new(ErrorKind::Internal, format!("thread pool of {n}: {e}")))
+        };
+        match thread_count {
+            0 => Ok(Self::Global),
+            1 => pool(1).map(Self::Caller),
+            n => pool(n).map(Self::Pool),
         }
     }
 
     /// Whether work should be split (more than one thread is available).
     fn parallel(&self) -> bool {
         match self {
-            Self::Caller => false,
+            Self::Caller(_) => false,
             Self::Global => rayon::current_num_threads() > 1,
             Self::Pool(pool) => pool.current_num_threads() > 1,
         }
     }
 
-    /// Runs `f` where the work belongs (inside the owned pool, if any).
+    /// Runs the per-vertex loops `f` where they belong (inside the owned pool, if any).
     fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
         match self {
             Self::Pool(pool) => pool.install(f),
             _ => f(),
+        }
+    }
+
+    /// Runs `f`, which splits its work with rayon itself, on the deformer's threads: the owned
+    /// pool, the one-thread pool of [`Threads::Caller`], or the global pool.
+    fn install_rayon<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        match self {
+            Self::Pool(pool) | Self::Caller(pool) => pool.install(f),
+            Self::Global => f(),
         }
     }
 }
@@ -395,7 +407,7 @@ impl Bound {
                     }
                 })
             });
-            resolver.resolve(topology, mush_points, positions, report);
+            threads.install_rayon(|| resolver.resolve(topology, mush_points, positions, report));
             report.collision_ms = elapsed_ms(start);
         }
         let weld_map = &topology.weld_map;

@@ -98,6 +98,8 @@ pub struct Settings {
     pub skinning: SkinningMethod,
     /// Self-intersection resolution.
     pub collisions: CollisionSettings,
-    /// Worker threads for evaluation; 0 = rayon's global pool (all cores). Default 0.
+    /// Worker threads for evaluation, collision resolution included; 0 = rayon's global pool
+    /// (all cores), 1 = the caller's thread (collision resolution in a one-thread pool).
+    /// Default 0.
     pub thread_count: u32,
 }
