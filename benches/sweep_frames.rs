@@ -5,7 +5,9 @@
 //!
 //! `cargo bench --bench sweep_frames` (`DM_BENCH_FILE=... DM_BENCH_TIMES=9,7` to change;
 //! `DM_BENCH_TOLERANCE`, `DM_BENCH_MAX_ITER` override the CCD settings, `DM_BENCH_STATS=1`
-//! prints the main sweep's counts).
+//! prints the main sweep's counts, `DM_BENCH_THREADS=1` picks the thread counts,
+//! `DM_BENCH_CPU=1` prints each resolution's CPU time on the calling thread: on one thread,
+//! a figure that other processes on a shared machine disturb far less than wall time).
 //! Not criterion: one frame takes far longer than criterion's minimum sample count allows.
 
 #[path = "../tests/character_rig/mod.rs"]
@@ -16,6 +18,15 @@ use deltamush::settings::Settings;
 use deltamush::sweep::{CollisionResolver, ResolveTimings};
 use glam::Vec3;
 
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap()
+}
 /// Median of `values`.
 fn median(mut values: Vec<f64>) -> f64 {
     values.sort_by(f64::total_cmp);
@@ -40,7 +51,14 @@ fn run_once(rig: &mut character_rig::Rig, resolver: &mut CollisionResolver, time
     let mush: Vec<Vec3> = rig.plain.welded_mush().iter().map(|&p| p.into()).collect();
     let mut positions = rig.plain.welded_positions().to_vec();
     let mut report = EvaluationReport::default();
+    let cpu0 = thread_cpu_ns();
     resolver.resolve(&topology, &mush, &mut positions, &mut report);
+    if std::env::var("DM_CPU").is_ok() {
+        eprintln!(
+            "CPU resolve ms {:.1}",
+            (thread_cpu_ns() - cpu0) as f64 * 1e-6
+        );
+    }
     if std::env::var("DM_BENCH_STATS").is_ok() {
         eprintln!("{:?}", resolver.last_sweep());
     }
@@ -71,7 +89,12 @@ fn main() {
         "| t | threads | skinning | smoothing | checks | broad | narrow | events | quality | resolve total | whole evaluation | events | focus vertices | widened |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for threads in [1usize, 2] {
+    let thread_counts: Vec<usize> = std::env::var("DM_BENCH_THREADS")
+        .unwrap_or_else(|_| "1,2".into())
+        .split(',')
+        .map(|t| t.trim().parse().expect("a thread count"))
+        .collect();
+    for threads in thread_counts {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()

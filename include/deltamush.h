@@ -284,7 +284,7 @@ typedef struct dm_settings {
      */
     float min_separation;
     /**
-     * CCD tolerance, fraction of the rest bounding-box diagonal. Default 1e-6.
+     * CCD tolerance, fraction of the rest bounding-box diagonal. Default 1e-5 (a tenth of the default minimum separation).
      */
     double ccd_tolerance;
     /**

@@ -25,7 +25,7 @@ use crate::error::{Error, Result};
 use crate::intersections::{intersecting_face_pairs, intersecting_face_pairs_near};
 use crate::settings::CollisionSettings;
 use crate::topology::Topology;
-use events::{SweepOutcome, SweepParams, SweepStats, Verdict, point_at, sweep};
+use events::{SweepOutcome, SweepParams, SweepStats, Verdict, point_at, sweep, sweep_pairs};
 use exclusions::RestOverlaps;
 use pairs::Pair;
 
@@ -235,7 +235,8 @@ impl CollisionResolver {
         self.last_sweep = main.stats;
         self.collisions.extend_from_slice(&main.events);
         if !main.events.is_empty() {
-            self.smooth_scales(topology, mush, full, scales, &mut current);
+            let near = main.near_pairs;
+            self.smooth_scales(topology, (mush, full), near, scales, &mut current);
             self.smooth_tangentially(topology, scales, &mut current);
         }
         current
@@ -357,8 +358,16 @@ impl CollisionResolver {
         self.rest.face_pair_count()
     }
 
-    /// One checked sweep from `start` to `end` with this resolver's exclusions.
-    fn run_sweep(&mut self, topology: &Topology, start: &[DVec3], end: &[DVec3]) -> SweepOutcome {
+    /// One checked sweep from `start` to `end` with this resolver's exclusions: over
+    /// `pairs` if given (they must hold all the motion's candidates), else over a broad
+    /// phase's.
+    fn run_sweep_over(
+        &mut self,
+        topology: &Topology,
+        start: &[DVec3],
+        end: &[DVec3],
+        pairs: Option<Vec<Pair>>,
+    ) -> SweepOutcome {
         let mesh = SweptMesh {
             start,
             end,
@@ -373,9 +382,17 @@ impl CollisionResolver {
                 Verdict::Keep
             }
         };
-        let outcome = sweep(&mesh, &self.params, self.focus.as_deref(), &verdict);
+        let outcome = match pairs {
+            Some(pairs) => sweep_pairs(&mesh, &self.params, pairs, &verdict),
+            None => sweep(&mesh, &self.params, self.focus.as_deref(), &verdict),
+        };
         self.timings.add(&outcome.stats);
         outcome
+    }
+
+    /// One checked sweep from `start` to `end` with this resolver's exclusions.
+    fn run_sweep(&mut self, topology: &Topology, start: &[DVec3], end: &[DVec3]) -> SweepOutcome {
+        self.run_sweep_over(topology, start, end, None)
     }
 
     /// A quality pass's checked sweep: its targets move only focus vertices, so the pairs
@@ -389,12 +406,15 @@ impl CollisionResolver {
         outcome
     }
 
-    /// Delta-scale smoothing as a checked motion from `current` (= mush + scales * delta).
+    /// Delta-scale smoothing as a checked motion from `current` (= mush + scales * delta)
+    /// towards lower scales. Every vertex stays on its segment from the mush to the full
+    /// result, so the main sweep's `near` pairs (those it did not prove apart along those
+    /// segments) with a moving vertex are all the candidates: no broad phase runs.
     fn smooth_scales(
         &mut self,
         topology: &Topology,
-        mush: &[DVec3],
-        full: &[DVec3],
+        (mush, full): (&[DVec3], &[DVec3]),
+        near: Vec<Pair>,
         scales: &mut [f64],
         current: &mut [DVec3],
     ) {
@@ -408,8 +428,15 @@ impl CollisionResolver {
         let target: Vec<DVec3> = (0..mush.len())
             .map(|v| point_at(mush[v], full[v], target_scales[v]))
             .collect();
+        let moving: Vec<bool> = (0..current.len())
+            .map(|v| current[v] != target[v])
+            .collect();
+        let pairs: Vec<Pair> = near
+            .into_iter()
+            .filter(|pair| pair.vertices.iter().any(|&v| moving[v as usize]))
+            .collect();
         self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
-        let pass = self.run_pass(topology, current, &target);
+        let pass = self.run_sweep_over(topology, current, &target, Some(pairs));
         for v in 0..scales.len() {
             scales[v] += pass.stop[v] * (target_scales[v] - scales[v]);
             current[v] = point_at(current[v], target[v], pass.stop[v]);

@@ -31,7 +31,9 @@ use rayon::prelude::*;
 use crate::ccd::broad::SweptMesh;
 use crate::ccd::narrow::CcdOptions;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
-use crate::sweep::separation::{closest_points, contact_free_time_from, provably_apart};
+use crate::sweep::separation::{
+    closest_points, contact_free_time_from, hull_separated, plane_normals, provably_apart,
+};
 use crate::sweep::{Collision, CollisionKind};
 
 /// Distances and CCD limits of one sweep, in the units of the coordinates.
@@ -75,6 +77,10 @@ pub struct SweepStats {
     pub moving_apart_count: u64,
     /// Narrow-phase queries run (all in the event loop).
     pub query_count: u64,
+    /// Distance bounds that came up and were taken again (conservative advancement).
+    pub refine_count: u64,
+    /// Pairs recomputed because an event froze one of their vertices.
+    pub recompute_count: u64,
     /// Milliseconds in the broad phase.
     pub broad_ms: f64,
     /// Milliseconds classifying every candidate by distance bounds (in parallel; no
@@ -91,6 +97,11 @@ pub struct SweepOutcome {
     pub stop: Vec<f64>,
     /// The events, in order.
     pub events: Vec<Collision>,
+    /// The candidates not proved apart for good at the start (at the full minimum
+    /// separation, for every motion that keeps each vertex on its segment from start to
+    /// end) and not excluded: a later sweep whose vertices move along those segments needs
+    /// no other pairs ([`sweep_pairs`]).
+    pub near_pairs: Vec<Pair>,
     /// Counts and timings.
     pub stats: SweepStats,
 }
@@ -105,11 +116,16 @@ const SEPARATION_LEVELS: [f64; 3] = [1.0, 0.25, 0.0625];
 /// go through between two replans at 64.
 const MIN_BOUND_STEP: f64 = 1.0 / 64.0;
 
+/// Bounds coming up that the event loop plans together, per thread: enough to share out,
+/// few enough that little is planned again when one of them finds an early time of impact.
+const REFINE_BATCH_PER_THREAD: usize = 8;
+
 /// The initial state of one candidate after the parallel classification.
 #[derive(Clone, Copy, Debug)]
 enum Start {
-    /// Never comes into contact, whatever later freezing does: dropped.
-    Apart,
+    /// Never comes within `separation`'s contact distance, whatever later freezing does:
+    /// dropped.
+    Apart { separation: f64 },
     /// Within the smallest separation level at the start: counted, and frozen at `t = 0`.
     Contact,
     /// Excluded by the caller: dropped and counted.
@@ -181,6 +197,42 @@ impl Ord for Entry {
     }
 }
 
+/// The event queue: the entries known before the loop starts, sorted once, and a heap of
+/// those pushed while it runs, popped together earliest first. Most entries are initial ones,
+/// and popping them from a sorted array costs far less than from a heap of all of them.
+struct Queue {
+    /// Initial entries, the earliest last.
+    sorted: Vec<Entry>,
+    heap: BinaryHeap<Entry>,
+}
+
+impl Queue {
+    /// A queue holding `initial`.
+    fn new(mut initial: Vec<Entry>) -> Self {
+        // `Entry`'s order is reversed (the greatest is the earliest), so ascending order
+        // puts the earliest last.
+        initial.par_sort_unstable();
+        Self {
+            sorted: initial,
+            heap: BinaryHeap::new(),
+        }
+    }
+
+    /// Adds an entry.
+    fn push(&mut self, entry: Entry) {
+        self.heap.push(entry);
+    }
+
+    /// Removes and returns the earliest entry.
+    fn pop(&mut self) -> Option<Entry> {
+        match (self.sorted.last(), self.heap.peek()) {
+            (Some(a), Some(b)) if b > a => self.heap.pop(),
+            (Some(_), _) => self.sorted.pop(),
+            (None, _) => self.heap.pop(),
+        }
+    }
+}
+
 /// Runs the sweep of `mesh` (start to end) over the pairs with a vertex in `focus` (all
 /// without one), asking `verdict` about every candidate.
 pub fn sweep(
@@ -189,12 +241,27 @@ pub fn sweep(
     focus: Option<&[bool]>,
     verdict: &(dyn Fn(&Pair) -> Verdict + Sync),
 ) -> SweepOutcome {
-    let mut stats = SweepStats::default();
     let clock = Instant::now();
     let pairs = candidate_pairs(mesh, params.min_separation, focus);
-    stats.candidate_count = pairs.len() as u64;
-    stats.broad_ms = elapsed_ms(clock);
+    let broad_ms = elapsed_ms(clock);
+    let mut outcome = sweep_pairs(mesh, params, pairs, verdict);
+    outcome.stats.broad_ms = broad_ms;
+    outcome
+}
 
+/// [`sweep`] over the given candidates instead of a broad phase: `pairs` must hold every
+/// pair of the motion's candidates (e.g. the [`SweepOutcome::near_pairs`] of an earlier
+/// sweep over segments that hold this motion's), and may hold more.
+pub fn sweep_pairs(
+    mesh: &SweptMesh<'_>,
+    params: &SweepParams,
+    pairs: Vec<Pair>,
+    verdict: &(dyn Fn(&Pair) -> Verdict + Sync),
+) -> SweepOutcome {
+    let mut stats = SweepStats {
+        candidate_count: pairs.len() as u64,
+        ..SweepStats::default()
+    };
     let clock = Instant::now();
     let travel: Vec<f64> = mesh
         .start
@@ -213,12 +280,32 @@ pub fn sweep(
     let mut state = EventLoop::new(mesh, params, &pairs, &starts);
     state.run();
     stats.query_count += state.queries;
+    stats.refine_count = state.refines;
+    stats.recompute_count = state.recomputed;
     stats.event_ms = elapsed_ms(clock);
+    let stop = state.stop.iter().map(|t| t.min(1.0)).collect();
+    let events = state.events;
     SweepOutcome {
-        stop: state.stop.iter().map(|t| t.min(1.0)).collect(),
-        events: state.events,
+        stop,
+        events,
+        near_pairs: near_pairs(pairs, &starts, params.min_separation),
         stats,
     }
+}
+
+/// The pairs whose initial state does not prove them apart at the full separation for any
+/// motion along their segments, nor excludes them.
+fn near_pairs(pairs: Vec<Pair>, starts: &[Start], min_separation: f64) -> Vec<Pair> {
+    pairs
+        .into_iter()
+        .zip(starts)
+        .filter(|(_, start)| match start {
+            Start::Apart { separation } => *separation < min_separation,
+            Start::Excluded | Start::Ignored => false,
+            Start::Contact | Start::Live { .. } => true,
+        })
+        .map(|(pair, _)| pair)
+        .collect()
 }
 
 /// Milliseconds since `clock`.
@@ -230,7 +317,7 @@ fn elapsed_ms(clock: Instant) -> f64 {
 fn count_starts(starts: &[Start], stats: &mut SweepStats) {
     for start in starts {
         match start {
-            Start::Apart => stats.filtered_count += 1,
+            Start::Apart { .. } => stats.filtered_count += 1,
             Start::Contact => stats.start_contact_count += 1,
             Start::Excluded => stats.excluded_count += 1,
             Start::Live { .. } => stats.moving_apart_count += 1,
@@ -270,6 +357,15 @@ fn initial_state(
     }
     let start = corners(mesh.start, pair);
     let end = corners(mesh.end, pair);
+    // Most candidates are separated by a plane normal whatever the freezing: apart for good
+    // at the full separation, with no closest points needed.
+    let normals = plane_normals(pair.kind, &start, &end);
+    let widest = params.min_separation * SEPARATION_LEVELS[0] * 3f64.sqrt();
+    if hull_separated(pair.kind, &start, &end, &normals, widest, params.slack) {
+        return Start::Apart {
+            separation: params.min_separation,
+        };
+    }
     let reach = pair.vertices.map(|v| travel[v as usize]);
     let (p, q) = closest_points(pair.kind, &start);
     let distance = (p - q).length();
@@ -283,6 +379,7 @@ fn initial_state(
             let gap = Gap {
                 vector: p - q,
                 reach: &reach,
+                normals,
             };
             bounded_state(pair.kind, &start, &end, gap, separation, params.slack)
         })
@@ -294,6 +391,8 @@ fn initial_state(
 struct Gap<'a> {
     vector: DVec3,
     reach: &'a [f64; 4],
+    /// The plane normals at the start and the end ([`plane_normals`]).
+    normals: [DVec3; 2],
 }
 
 /// The state of a pair farther than the contact distance of `separation` at the start, from
@@ -308,8 +407,17 @@ fn bounded_state(
     slack: f64,
 ) -> Start {
     let contact = separation * 3f64.sqrt();
-    if provably_apart(kind, gap.vector.length(), gap.reach, contact, slack) {
-        return Start::Apart;
+    if provably_apart(kind, gap.vector.length(), gap.reach, contact, slack)
+        || hull_separated(
+            kind,
+            start,
+            end,
+            &[gap.vector, gap.normals[0], gap.normals[1]],
+            contact,
+            slack,
+        )
+    {
+        return Start::Apart { separation };
     }
     // Infinity (apart under this motion only) leaves it live without a queue entry, to be
     // tested again if a vertex freezes.
@@ -334,11 +442,15 @@ struct EventLoop<'a> {
     /// Pairs never to be recomputed ([`Plan::Retired`]).
     retired: Vec<bool>,
     adjacency: VertexPairs,
-    heap: BinaryHeap<Entry>,
+    queue: Queue,
     /// Global time each vertex froze at (infinity = free).
     stop: Vec<f64>,
     events: Vec<Collision>,
     queries: u64,
+    /// Bounds taken again when they came up.
+    refines: u64,
+    /// Pairs recomputed because an event froze one of their vertices.
+    recomputed: u64,
 }
 
 impl<'a> EventLoop<'a> {
@@ -353,12 +465,12 @@ impl<'a> EventLoop<'a> {
             .iter()
             .map(|s| matches!(s, Start::Live { .. }))
             .collect();
-        let mut heap = BinaryHeap::new();
+        let mut initial = Vec::new();
         let mut separation = vec![f64::NAN; pairs.len()];
         for (index, start) in starts.iter().enumerate() {
             if matches!(start, Start::Contact) {
                 // An event at time 0: its vertices freeze before the motion begins.
-                heap.push(Entry {
+                initial.push(Entry {
                     time: 0.0,
                     exact: true,
                     pair: index as u32,
@@ -373,7 +485,7 @@ impl<'a> EventLoop<'a> {
             {
                 separation[index] = s;
                 if let Some(next) = next {
-                    heap.push(Entry {
+                    initial.push(Entry {
                         time: next.time,
                         exact: next.exact,
                         pair: index as u32,
@@ -391,25 +503,51 @@ impl<'a> EventLoop<'a> {
             stamp: vec![u32::MAX; pairs.len()],
             retired: vec![false; pairs.len()],
             adjacency: VertexPairs::build(mesh.start.len(), pairs, &live),
-            heap,
+            queue: Queue::new(initial),
             stop: vec![f64::INFINITY; mesh.start.len()],
             events: Vec::new(),
             queries: 0,
+            refines: 0,
+            recomputed: 0,
         }
     }
 
     /// Pops events until the queue is empty.
     fn run(&mut self) {
-        while let Some(entry) = self.heap.pop() {
+        let batch_size = REFINE_BATCH_PER_THREAD * rayon::current_num_threads();
+        let mut batch = Vec::with_capacity(batch_size);
+        loop {
+            let event = self.next_refines(batch_size, &mut batch);
+            if !batch.is_empty() {
+                self.refine_batch(&batch);
+                // The batch may have queued entries earlier than the event: look again.
+                if let Some(event) = event {
+                    self.queue.push(event);
+                }
+            } else if let Some(event) = event {
+                self.resolve(event);
+            } else {
+                return;
+            }
+        }
+    }
+
+    /// Pops the valid entries, earliest first, into `batch` (cleared first) while they are
+    /// bounds coming up, up to `limit` of them; returns the event that stopped it, if one
+    /// did. Stale entries (an older version of their pair) are dropped.
+    fn next_refines(&mut self, limit: usize, batch: &mut Vec<Entry>) -> Option<Entry> {
+        batch.clear();
+        while batch.len() < limit {
+            let entry = self.queue.pop()?;
             if entry.version != self.version[entry.pair as usize] {
                 continue;
             }
             if entry.exact {
-                self.resolve(entry);
-            } else {
-                self.refine(entry);
+                return Some(entry);
             }
+            batch.push(entry);
         }
+        None
     }
 
     /// Freezes the free vertices of the event's pair and recomputes the pairs they touch.
@@ -443,6 +581,7 @@ impl<'a> EventLoop<'a> {
                 }
             }
         }
+        self.recomputed += touched.len() as u64;
         // The touched pairs are independent of each other: plan them in parallel.
         let plans: Vec<Plan> = touched
             .par_iter()
@@ -487,7 +626,10 @@ impl<'a> EventLoop<'a> {
         // Every later motion keeps each corner on its segment from `start` to `end`.
         let travel: [f64; 4] = std::array::from_fn(|k| (end[k] - start[k]).length());
         let slack = self.params.slack;
-        if provably_apart(pair.kind, (p - q).length(), &travel, contact, slack) {
+        let [n0, n1] = plane_normals(pair.kind, &start, &end);
+        if provably_apart(pair.kind, (p - q).length(), &travel, contact, slack)
+            || hull_separated(pair.kind, &start, &end, &[p - q, n0, n1], contact, slack)
+        {
             return Plan::Retired;
         }
         let free = contact_free_time_from(pair.kind, &start, &end, p - q, contact, slack);
@@ -505,16 +647,34 @@ impl<'a> EventLoop<'a> {
         }
     }
 
-    /// A pair's bound came up: its distance bounds are taken again from there (conservative
-    /// advancement), and its narrow phase runs only once they stop gaining ground.
-    fn refine(&mut self, entry: Entry) {
-        let plan = self.replan(entry.pair, entry.time.clamp(0.0, 1.0));
-        self.follow(entry.pair, plan);
+    /// Bounds came up for the pairs of `batch` (earliest first): their distance bounds are
+    /// taken again from there (conservative advancement), and a pair's narrow phase runs
+    /// only once they stop gaining ground. The pairs are planned in parallel; since only an
+    /// event changes what a plan sees, the plans are those of taking the entries one by one,
+    /// up to the first entry at or after a time of impact found by an earlier one: that
+    /// entry and the rest go back to the queue, to be taken after that event.
+    fn refine_batch(&mut self, batch: &[Entry]) {
+        let plans: Vec<Plan> = batch
+            .par_iter()
+            .map(|entry| self.replan(entry.pair, entry.time.clamp(0.0, 1.0)))
+            .collect();
+        let mut earliest_hit = f64::INFINITY;
+        for (entry, plan) in batch.iter().zip(plans) {
+            if entry.time >= earliest_hit {
+                self.queue.push(*entry);
+                continue;
+            }
+            self.refines += 1;
+            if let Plan::Hit(at) = plan {
+                earliest_hit = earliest_hit.min(at);
+            }
+            self.follow(entry.pair, plan);
+        }
     }
 
     /// Queues pair `index` at global `time` with its current version.
     fn push(&mut self, index: u32, time: f64, exact: bool) {
-        self.heap.push(Entry {
+        self.queue.push(Entry {
             time,
             exact,
             pair: index,

@@ -215,9 +215,63 @@ pub fn contact_free_time_from(
     }
     let reach = relative_reach(kind, start, end);
     if reach < margin || axis_separated(kind, start, end, start_gap, contact, slack) {
-        f64::INFINITY
-    } else {
-        margin / reach
+        return f64::INFINITY;
+    }
+    let along_gap = closing_along(start_gap / start_gap.length(), kind, start, end);
+    (margin / reach).max(along_gap.free_time(contact + slack))
+}
+
+/// The gap between a pair's elements along a fixed unit axis (the first element's lowest
+/// point minus the second's highest) at the start of a linear motion, and the most it can
+/// shrink over the motion.
+#[derive(Clone, Copy, Debug)]
+struct AxisGap {
+    start: f64,
+    closing: f64,
+}
+
+impl AxisGap {
+    /// A time before which the gap provably stays above `contact`: the gap is the minimum
+    /// of the first element's corners' linear paths minus the maximum of the second's, so
+    /// it shrinks at most at the rate `closing`. 0 if it is not above `contact` at the
+    /// start.
+    fn free_time(self, contact: f64) -> f64 {
+        let margin = self.start - contact;
+        if margin <= 0.0 {
+            0.0
+        } else if self.closing <= 0.0 {
+            f64::INFINITY
+        } else {
+            margin / self.closing
+        }
+    }
+}
+
+/// The [`AxisGap`] of the pair along unit `axis` under the motion from `start` to `end`.
+/// Along the direction between the closest points at the start, the gap at the start is the
+/// distance itself (for convex elements that direction separates them), and the closing
+/// rate counts only motion along it, never more than the relative reach: a pair sliding
+/// past is not slowed down.
+fn closing_along(
+    axis: DVec3,
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+) -> AxisGap {
+    let (a, b) = split(kind, start);
+    let split_at = a.len();
+    let height = |p: DVec3| axis.dot(p);
+    let rise = |k: usize| axis.dot(end[k] - start[k]);
+    let lowest_first = a.iter().map(|&p| height(p)).fold(f64::INFINITY, f64::min);
+    let highest_second = b
+        .iter()
+        .map(|&p| height(p))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let slowest_first = (0..split_at).map(rise).fold(f64::INFINITY, f64::min);
+    let fastest_second = (split_at..4).map(rise).fold(f64::NEG_INFINITY, f64::max);
+    AxisGap {
+        start: lowest_first - highest_second,
+        closing: fastest_second - slowest_first,
     }
 }
 
@@ -249,6 +303,62 @@ fn side_along(axis: DVec3, kind: CollisionKind, x: &[DVec3; 4], gap: f64) -> i32
     } else {
         0
     }
+}
+
+/// Which side of the other element along unit `axis` the first lies on by more than `gap`,
+/// wherever each corner is on its segment from `start` to `end`: +1 above, -1 below, 0
+/// neither. Every point of an element is then a convex combination of its corners' segment
+/// ends, so the extents of those ends bound the element's however its corners stop.
+fn hull_side_along(
+    axis: DVec3,
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    gap: f64,
+) -> i32 {
+    let (a0, b0) = split(kind, start);
+    let (a1, b1) = split(kind, end);
+    let extent = |first: &[DVec3], second: &[DVec3]| {
+        first
+            .iter()
+            .chain(second)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let d = axis.dot(*p);
+                (lo.min(d), hi.max(d))
+            })
+    };
+    let ((a_lo, a_hi), (b_lo, b_hi)) = (extent(a0, a1), extent(b0, b1));
+    if a_lo - b_hi > gap {
+        1
+    } else if b_lo - a_hi > gap {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Whether one of `axes` separates the pair by more than `contact` (Euclidean; `slack`
+/// absorbs rounding) wherever each corner is on its segment from `start` to `end`: a proof
+/// that holds for every motion that keeps the corners on those segments, so for every later
+/// freezing of the sweep, unlike [`axis_separated`]. Zero axes are skipped.
+pub fn hull_separated(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    axes: &[DVec3],
+    contact: f64,
+    slack: f64,
+) -> bool {
+    axes.iter().any(|axis| {
+        let axis = axis.normalize_or_zero();
+        axis != DVec3::ZERO && hull_side_along(axis, kind, start, end, contact + slack) != 0
+    })
+}
+
+/// The plane normals of the pair at the start and the end of a motion ([`hull_separated`]'s
+/// axes that need no closest points).
+pub fn plane_normals(kind: CollisionKind, start: &[DVec3; 4], end: &[DVec3; 4]) -> [DVec3; 2] {
+    [plane_normal(kind, start), plane_normal(kind, end)]
 }
 
 /// The plane normal of the pair at `x`: the triangle's, or the cross product of the edges.
@@ -400,6 +510,38 @@ mod tests {
             }
         }
         assert!(claimed > 500, "{claimed} pairs proved apart");
+    }
+
+    #[test]
+    fn hull_separation_holds_however_the_corners_stop() {
+        // Random motions; whenever the hull test claims separation, every corner stopping
+        // anywhere along its segment (sampled: random stops, then each corner at its start
+        // or end) leaves the elements farther apart than the contact distance.
+        let mut next = uniform_in_unit_cube_coordinates(23);
+        let contact = 0.05;
+        let mut claimed = 0;
+        for _ in 0..3000 {
+            let start = [(); 4].map(|_| DVec3::new(next(), next(), next()));
+            let end: [DVec3; 4] =
+                std::array::from_fn(|k| start[k] + DVec3::new(next(), next(), next()) * 0.4);
+            for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
+                let (p, q) = closest_points(kind, &start);
+                let [n0, n1] = plane_normals(kind, &start, &end);
+                if !hull_separated(kind, &start, &end, &[p - q, n0, n1], contact, 0.0) {
+                    continue;
+                }
+                claimed += 1;
+                let mut stops: Vec<[f64; 4]> = (0..16u32)
+                    .map(|mask| std::array::from_fn(|k| f64::from((mask >> k) & 1)))
+                    .collect();
+                stops.extend((0..40).map(|_| [(); 4].map(|_| (next() + 1.0) / 2.0)));
+                for stop in stops {
+                    let x: [DVec3; 4] = std::array::from_fn(|k| start[k].lerp(end[k], stop[k]));
+                    assert!(element_distance(kind, &x) > contact, "{kind:?} {stop:?}");
+                }
+            }
+        }
+        assert!(claimed > 300, "{claimed} pairs proved apart");
     }
 
     #[test]
