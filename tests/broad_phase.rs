@@ -2,6 +2,8 @@
 //! pairs of the CCD simulation scenes (every pair that collides must be a candidate).
 
 mod ccd_mesh;
+#[path = "character_rig/mod.rs"]
+mod character_rig;
 mod test_rng;
 
 use std::collections::HashMap;
@@ -10,7 +12,9 @@ use deltamush::ccd::broad::{
     Aabb, Candidates, SweptMesh, focused_candidates, focused_triangle_pairs,
     overlapping_triangle_pairs, shares_vertex, swept_candidates, triangle_edges,
 };
+use deltamush::ccd::focused::sorted_candidates;
 use deltamush::ccd::narrow::{CcdOptions, edge_edge_ccd, vertex_face_ccd};
+use deltamush::settings::Settings;
 use glam::DVec3;
 use rayon::prelude::*;
 use test_rng::Lcg;
@@ -130,6 +134,16 @@ fn focused_candidates_are_the_pairs_touching_the_focus() {
         .retain(|&[a, b]| touches(&edges[a as usize]) || touches(&edges[b as usize]));
     assert!(!slow.is_empty() && slow.len() < brute_force(&mesh, 0.02, false).len());
     assert_eq!(fast, slow);
+    assert_eq!(
+        sorted_candidates(&mesh, 0.02, Some(&focus)).to_candidates(),
+        slow
+    );
+    let mut everywhere = brute_force(&mesh, 0.02, false);
+    everywhere.sort();
+    assert_eq!(
+        sorted_candidates(&mesh, 0.02, None).to_candidates(),
+        everywhere
+    );
 }
 
 #[test]
@@ -232,4 +246,141 @@ fn every_colliding_simulation_pair_is_a_candidate() {
             "{name}: colliding pairs the narrow phase missed"
         );
     }
+}
+
+/// The pairs of `mesh` with a vertex in `focus` and a moving vertex whose boxes overlap, by
+/// testing every focus element against every element.
+fn brute_force_focused(mesh: &SweptMesh<'_>, margin: f64, focus: &[bool]) -> Candidates {
+    let bx = |ids: &[u32]| {
+        Aabb::of_points(
+            ids.iter()
+                .flat_map(|&v| [mesh.start[v as usize], mesh.end[v as usize]]),
+        )
+        .inflated(margin)
+    };
+    let moves = |ids: &[u32]| {
+        ids.iter()
+            .any(|&v| mesh.start[v as usize] != mesh.end[v as usize])
+    };
+    let touches = |ids: &[u32]| ids.iter().any(|&v| focus[v as usize]);
+    let tri_boxes: Vec<Aabb> = mesh.triangles.iter().map(|t| bx(t)).collect();
+    let edge_boxes: Vec<Aabb> = mesh.edges.iter().map(|e| bx(e)).collect();
+    let vertex_face = (0..mesh.start.len() as u32)
+        .into_par_iter()
+        .flat_map_iter(|v| {
+            let (tri_boxes, vb) = (&tri_boxes, bx(&[v]));
+            mesh.triangles
+                .iter()
+                .enumerate()
+                .filter_map(move |(t, tri)| {
+                    let ids = [v, tri[0], tri[1], tri[2]];
+                    let keep = touches(&ids) && moves(&ids) && !tri.contains(&v);
+                    (keep && vb.overlaps(&tri_boxes[t])).then_some([v, t as u32])
+                })
+        })
+        .collect();
+    let near_edges: Vec<u32> = (0..mesh.edges.len() as u32)
+        .filter(|&e| touches(&mesh.edges[e as usize]))
+        .collect();
+    let mut edge_edge: Vec<[u32; 2]> = near_edges
+        .par_iter()
+        .flat_map_iter(|&a| {
+            let (ea, edge_boxes) = (mesh.edges[a as usize], &edge_boxes);
+            mesh.edges.iter().enumerate().filter_map(move |(b, eb)| {
+                let ids = [ea[0], ea[1], eb[0], eb[1]];
+                let keep = moves(&ids) && !shares_vertex(&ea, eb);
+                let overlap = keep && edge_boxes[a as usize].overlaps(&edge_boxes[b]);
+                overlap.then_some([a.min(b as u32), a.max(b as u32)])
+            })
+        })
+        .collect();
+    edge_edge.par_sort_unstable();
+    edge_edge.dedup();
+    Candidates {
+        vertex_face,
+        edge_edge,
+    }
+}
+
+/// The sweep's sorted candidates equal the general search's on a posed character: the main
+/// sweep (mush to full result, most vertices moving) with a focus region and without one, and
+/// quality-pass-like motions of a few vertices focused on them (with a brute force too), one
+/// of them with a focus wider than the moving vertices.
+#[test]
+fn sorted_candidates_equal_the_general_search_on_a_posed_character() {
+    let mut rig = character_rig::rig("MakeHuman_female_game_engine.glb", &Settings::default());
+    let bones = rig.bones(0, 9.0);
+    let mut out = vec![glam::Vec3::ZERO; rig.character.mesh.positions.len()];
+    rig.plain.evaluate(&bones, &mut out).expect("evaluate");
+    let topology = rig.plain.topology().clone();
+    let mush: Vec<DVec3> = rig
+        .plain
+        .welded_mush()
+        .iter()
+        .map(|p| p.as_dvec3())
+        .collect();
+    let full: Vec<DVec3> = rig
+        .plain
+        .welded_positions()
+        .iter()
+        .map(|p| p.as_dvec3())
+        .collect();
+    let edges = triangle_edges(&topology.triangles);
+    let margin = 1e-4 * f64::from(rig.diagonal);
+    // The main sweep's focus: a slab of the body; the passes move a few of its vertices.
+    let height = |p: &DVec3| p.y;
+    let (low, high) = full
+        .iter()
+        .map(height)
+        .fold((f64::MAX, f64::MIN), |(a, b), y| (a.min(y), b.max(y)));
+    let region: Vec<bool> = full
+        .iter()
+        .map(|p| (height(p) - low) / (high - low) > 0.45 && (height(p) - low) / (high - low) < 0.6)
+        .collect();
+    let mut pass_end = full.clone();
+    for v in (0..full.len()).filter(|&v| region[v] && v % 13 == 0) {
+        pass_end[v] = (mush[v] + full[v]) * 0.5;
+    }
+    let moving: Vec<bool> = (0..full.len()).map(|v| full[v] != pass_end[v]).collect();
+    let main = SweptMesh {
+        start: &mush,
+        end: &full,
+        triangles: &topology.triangles,
+        edges: &edges,
+    };
+    let pass = SweptMesh {
+        start: &full,
+        end: &pass_end,
+        ..main
+    };
+    let general = |mesh: &SweptMesh<'_>, focus: Option<&[bool]>| {
+        let mut found = match focus {
+            Some(focus) => focused_candidates(mesh, margin, false, focus),
+            None => swept_candidates(mesh, margin, false),
+        };
+        found.sort();
+        found
+    };
+    for (name, mesh, focus) in [
+        ("main, focused", &main, Some(&region[..])),
+        ("main, everywhere", &main, None),
+        ("pass", &pass, Some(&moving[..])),
+        ("pass, wider focus", &pass, Some(&region[..])),
+    ] {
+        let found = sorted_candidates(mesh, margin, focus).to_candidates();
+        assert!(!found.is_empty(), "{name}: no candidate");
+        assert_eq!(found, general(mesh, focus), "{name}");
+        if name.starts_with("pass") {
+            let focus = focus.expect("a focus");
+            assert_eq!(
+                found,
+                brute_force_focused(mesh, margin, focus),
+                "{name}: brute force"
+            );
+        }
+    }
+    // Every pair of the wider focus has a moving vertex: the static pairs are left out.
+    let wide = sorted_candidates(&pass, margin, Some(&region)).to_candidates();
+    let narrow = sorted_candidates(&pass, margin, Some(&moving)).to_candidates();
+    assert_eq!(wide, narrow, "a pair without a moving vertex was kept");
 }

@@ -7,12 +7,17 @@
 //!   that move every frame (the static mode and the static self-intersection check).
 //! - [`morton`]: Morton codes of points and the radix sort by them (the box tree's order).
 //! - [`occupancy`]: a coarse bit grid of boxes, to keep only what may meet a focus region.
+//! - [`focused`]: the sweep's broad phase: sorted candidates of a focus region, from one
+//!   swept box per vertex.
+//! - [`radix`]: a radix sort of integer keys gathered in chunks.
 //! - [`focus`]: the split of a search restricted to a focus region (flagged items and the
 //!   others that may meet them).
 
 pub mod box_tree;
 pub mod broad;
 pub mod focus;
+pub mod focused;
 pub mod morton;
 pub mod narrow;
 pub mod occupancy;
+pub mod radix;

@@ -33,6 +33,13 @@ impl Occupancy {
     /// The grid of the cells touched by `boxes`.
     pub fn new(boxes: &[Aabb]) -> Self {
         let bounds = boxes.iter().fold(Aabb::EMPTY, |u, b| u.union(b));
+        Self::over(bounds, boxes)
+    }
+
+    /// The grid over `bounds`, which must hold every box of `boxes`, of the cells they touch.
+    /// Grids over the same bounds give every point the same [`Cell`], so cells found once
+    /// serve for all of them.
+    pub fn over(bounds: Aabb, boxes: &[Aabb]) -> Self {
         let extent = (bounds.max - bounds.min).max(DVec3::splat(f64::MIN_POSITIVE));
         let mut grid = Self {
             bounds,

@@ -5,7 +5,8 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::ccd::broad::{SweptMesh, focused_candidates, swept_candidates};
+use crate::ccd::broad::SweptMesh;
+use crate::ccd::focused::sorted_candidates;
 use crate::ccd::narrow::{CcdOptions, CcdResult, edge_edge_ccd, vertex_face_ccd};
 use crate::sweep::CollisionKind;
 
@@ -30,23 +31,21 @@ impl Pair {
 
 /// All candidate pairs of the motion of `mesh`, boxes inflated by `margin`; pairs in which no
 /// vertex moves are left out, and with a `focus`, pairs without a vertex in it. Sorted
-/// (vertex-face pairs first), whatever the thread count.
+/// (vertex-face pairs first, each kind by its element ids), whatever the thread count: events
+/// at equal times are taken in pair order, so a canonical order keeps results reproducible.
 pub fn candidate_pairs(mesh: &SweptMesh<'_>, margin: f64, focus: Option<&[bool]>) -> Vec<Pair> {
-    let mut found = match focus {
-        Some(focus) => focused_candidates(mesh, margin, false, focus),
-        None => swept_candidates(mesh, margin, false),
-    };
-    // The broad phase's order depends on how its parallel traversal was split; events at
-    // equal times are taken in pair order, so a canonical order keeps results reproducible.
-    found.sort();
-    let vertex_face = found.vertex_face.par_iter().map(|&[v, t]| {
+    let found = sorted_candidates(mesh, margin, focus);
+    let (vf, ee) = (&found.vertex_face, &found.edge_edge);
+    let vertex_face = vf.keys.par_iter().map(|&key| {
+        let [v, t] = vf.pair(key);
         let [a, b, c] = mesh.triangles[t as usize];
         Pair {
             kind: CollisionKind::VertexFace,
             vertices: [v, a, b, c],
         }
     });
-    let edge_edge = found.edge_edge.par_iter().map(|&[a, b]| {
+    let edge_edge = ee.keys.par_iter().map(|&key| {
+        let [a, b] = ee.pair(key);
         let (ea, eb) = (mesh.edges[a as usize], mesh.edges[b as usize]);
         Pair {
             kind: CollisionKind::EdgeEdge,

@@ -1,0 +1,388 @@
+//! The swept broad phase as the sweep uses it: the pairs of [`focused_candidates`] without
+//! the static ones (`keep_static` false), found once per call from one swept box per vertex,
+//! and returned sorted.
+//!
+//! Every element's box is the union of its vertices' boxes (the same bounds, bit for bit, as
+//! the box of all its start and end positions inflated by the margin: rounding is monotone,
+//! so the inflation commutes with the minimum and maximum). Which elements that do not touch
+//! the focus may meet those that do is decided on [`Occupancy`] grids sharing one frame, from
+//! the grid cells of each vertex box, found once: a few byte comparisons per element instead
+//! of a box of its corners. Pairs come out as integer keys (first id in the high bits), which
+//! a radix sort puts in the canonical order.
+//!
+//! [`focused_candidates`]: crate::ccd::broad::focused_candidates
+
+use rayon::prelude::*;
+
+use crate::ccd::box_tree::BoxTree;
+use crate::ccd::broad::{Aabb, Candidates, SweptMesh, shares_vertex};
+use crate::ccd::occupancy::{Cell, Occupancy};
+use crate::ccd::radix::sort_chunks;
+
+/// Flag of a vertex in the focus, or of an element with such a vertex.
+const FOCUS: u8 = 1;
+
+/// Flag of a moving vertex, or of an element with one.
+const MOVES: u8 = 2;
+
+/// Sorted pairs `[a, b]` stored as keys `(a << shift) | b`.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct KeyList {
+    /// The keys, ascending (so the pairs are in lexicographic order).
+    pub keys: Vec<u64>,
+    /// Bits of the second id.
+    pub shift: u32,
+}
+
+impl KeyList {
+    /// The pair of key `key`.
+    #[inline]
+    pub fn pair(&self, key: u64) -> [u32; 2] {
+        let low = (1u64 << self.shift) - 1;
+        [(key >> self.shift) as u32, (key & low) as u32]
+    }
+
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.keys.len()
+    }
+
+    /// Whether there is no pair.
+    pub fn is_empty(&self) -> bool {
+        self.keys.is_empty()
+    }
+
+    /// The pairs, in order.
+    pub fn pairs(&self) -> Vec<[u32; 2]> {
+        self.keys.par_iter().map(|&k| self.pair(k)).collect()
+    }
+}
+
+/// The candidates of one motion, sorted: `[vertex, triangle]` and `[edge a, edge b]` keys.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SortedCandidates {
+    /// Vertex-face pairs, by vertex then triangle.
+    pub vertex_face: KeyList,
+    /// Edge-edge pairs (`a < b`), by `a` then `b`.
+    pub edge_edge: KeyList,
+}
+
+impl SortedCandidates {
+    /// The pairs as [`Candidates`] (sorted, as [`Candidates::sort`] leaves them).
+    pub fn to_candidates(&self) -> Candidates {
+        Candidates {
+            vertex_face: self.vertex_face.pairs(),
+            edge_edge: self.edge_edge.pairs(),
+        }
+    }
+}
+
+/// The vertex-face and edge-edge pairs of `mesh` whose swept boxes, inflated by `margin`,
+/// overlap, sharing no vertex, with a moving vertex and (with a `focus`) a vertex in the
+/// focus: [`focused_candidates`] with `keep_static` false, sorted.
+///
+/// [`focused_candidates`]: crate::ccd::broad::focused_candidates
+pub fn sorted_candidates(
+    mesh: &SweptMesh<'_>,
+    margin: f64,
+    focus: Option<&[bool]>,
+) -> SortedCandidates {
+    let vertices = VertexBoxes::new(mesh, margin, focus);
+    let near = NearSets::new(mesh, &vertices);
+    let far = FarSets::new(mesh, &vertices, &near, focus.is_none());
+    let (vertex_face, edge_edge) = rayon::join(
+        || vertex_face_pairs(mesh, &near, &far),
+        || edge_edge_pairs(mesh, &near, &far),
+    );
+    SortedCandidates {
+        vertex_face,
+        edge_edge,
+    }
+}
+
+/// The swept box and flags of every vertex.
+struct VertexBoxes {
+    boxes: Vec<Aabb>,
+    flags: Vec<u8>,
+}
+
+impl VertexBoxes {
+    /// Boxes inflated by `margin`; every vertex is in the focus without one.
+    fn new(mesh: &SweptMesh<'_>, margin: f64, focus: Option<&[bool]>) -> Self {
+        let count = mesh.start.len();
+        let (boxes, flags) = (0..count)
+            .into_par_iter()
+            .map(|v| {
+                let (s, e) = (mesh.start[v], mesh.end[v]);
+                let bounds = Aabb {
+                    min: s.min(e),
+                    max: s.max(e),
+                };
+                let in_focus = focus.is_none_or(|f| f[v]);
+                let flags = (u8::from(in_focus) * FOCUS) | (u8::from(s != e) * MOVES);
+                (bounds.inflated(margin), flags)
+            })
+            .unzip();
+        Self { boxes, flags }
+    }
+
+    /// The box of an element with vertices `ids`.
+    #[inline]
+    fn of<const K: usize>(&self, ids: [u32; K]) -> Aabb {
+        ids.iter()
+            .fold(Aabb::EMPTY, |b, &v| b.union(&self.boxes[v as usize]))
+    }
+
+    /// The flags of an element with vertices `ids`.
+    #[inline]
+    fn flags<const K: usize>(&self, ids: [u32; K]) -> u8 {
+        ids.iter().fold(0, |f, &v| f | self.flags[v as usize])
+    }
+}
+
+/// Some elements of one kind in a box tree, their ids, boxes and moving flags stored in the
+/// tree's leaf order.
+struct Side {
+    ids: Vec<u32>,
+    boxes: Vec<Aabb>,
+    moves: Vec<bool>,
+    tree: BoxTree,
+}
+
+impl Side {
+    /// The elements `ids`, element `i` having the vertices `corners(i)`.
+    fn new<const K: usize>(
+        vertices: &VertexBoxes,
+        ids: Vec<u32>,
+        corners: impl Fn(u32) -> [u32; K] + Sync,
+    ) -> Self {
+        let boxes: Vec<Aabb> = ids.par_iter().map(|&i| vertices.of(corners(i))).collect();
+        let tree = BoxTree::build(&boxes);
+        let in_leaf_order = |k: &u32| ids[*k as usize];
+        let ids: Vec<u32> = tree.order().par_iter().map(in_leaf_order).collect();
+        let boxes = tree
+            .order()
+            .par_iter()
+            .map(|&k| boxes[k as usize])
+            .collect();
+        let moves = ids
+            .par_iter()
+            .map(|&i| vertices.flags(corners(i)) & MOVES != 0)
+            .collect();
+        Self {
+            ids,
+            boxes,
+            moves,
+            tree,
+        }
+    }
+
+    /// Element id, box and moving flag at tree position `k`.
+    #[inline]
+    fn item(&self, k: u32) -> (u32, &Aabb, bool) {
+        let k = k as usize;
+        (self.ids[k], &self.boxes[k], self.moves[k])
+    }
+
+    /// The boxes (in leaf order).
+    fn boxes(&self) -> &[Aabb] {
+        &self.boxes
+    }
+}
+
+/// The elements with a vertex in the focus, of each kind.
+struct NearSets {
+    vertices: Side,
+    triangles: Side,
+    edges: Side,
+}
+
+impl NearSets {
+    /// The near elements of `mesh`.
+    fn new(mesh: &SweptMesh<'_>, vertices: &VertexBoxes) -> Self {
+        let near = |count: usize, flags: &(dyn Fn(u32) -> u8 + Sync)| {
+            flagged_ids(count as u32, |i| flags(i) & FOCUS != 0)
+        };
+        let vertex_ids = near(mesh.start.len(), &|v| vertices.flags([v]));
+        let triangle_ids = near(mesh.triangles.len(), &|t| {
+            vertices.flags(mesh.triangles[t as usize])
+        });
+        let edge_ids = near(mesh.edges.len(), &|e| {
+            vertices.flags(mesh.edges[e as usize])
+        });
+        let ((vertex_side, triangle_side), edge_side) = rayon::join(
+            || {
+                rayon::join(
+                    || Side::new(vertices, vertex_ids, |v| [v]),
+                    || Side::new(vertices, triangle_ids, |t| mesh.triangles[t as usize]),
+                )
+            },
+            || Side::new(vertices, edge_ids, |e| mesh.edges[e as usize]),
+        );
+        Self {
+            vertices: vertex_side,
+            triangles: triangle_side,
+            edges: edge_side,
+        }
+    }
+}
+
+/// The elements without a vertex in the focus whose boxes may meet a near element they can
+/// pair with: vertices near triangles, triangles near vertices, edges near edges.
+struct FarSets {
+    vertices: Side,
+    triangles: Side,
+    edges: Side,
+}
+
+impl FarSets {
+    /// The far elements of `mesh` against `near` (none when every vertex is in the focus).
+    fn new(
+        mesh: &SweptMesh<'_>,
+        vertices: &VertexBoxes,
+        near: &NearSets,
+        everywhere: bool,
+    ) -> Self {
+        let grids = (!everywhere).then(|| FarGrids::new(vertices, near));
+        let far = |count: usize, pick: &(dyn Fn(&FarGrids, u32) -> bool + Sync)| match &grids {
+            Some(grids) => flagged_ids(count as u32, |i| pick(grids, i)),
+            None => Vec::new(),
+        };
+        let vertex_ids = far(mesh.start.len(), &|g, v| g.far(&g.near_triangles, [v]));
+        let triangle_ids = far(mesh.triangles.len(), &|g, t| {
+            g.far(&g.near_vertices, mesh.triangles[t as usize])
+        });
+        let edge_ids = far(mesh.edges.len(), &|g, e| {
+            g.far(&g.near_edges, mesh.edges[e as usize])
+        });
+        let ((vertex_side, triangle_side), edge_side) = rayon::join(
+            || {
+                rayon::join(
+                    || Side::new(vertices, vertex_ids, |v| [v]),
+                    || Side::new(vertices, triangle_ids, |t| mesh.triangles[t as usize]),
+                )
+            },
+            || Side::new(vertices, edge_ids, |e| mesh.edges[e as usize]),
+        );
+        Self {
+            vertices: vertex_side,
+            triangles: triangle_side,
+            edges: edge_side,
+        }
+    }
+}
+
+/// Occupancy grids of the near elements of each kind, on one frame, and the cell range of
+/// every vertex box on it.
+struct FarGrids<'a> {
+    vertices: &'a VertexBoxes,
+    near_vertices: Occupancy,
+    near_triangles: Occupancy,
+    near_edges: Occupancy,
+    cells: Vec<[Cell; 2]>,
+}
+
+impl<'a> FarGrids<'a> {
+    /// The grids of `near`.
+    fn new(vertices: &'a VertexBoxes, near: &NearSets) -> Self {
+        let bounds = [&near.vertices, &near.triangles, &near.edges]
+            .iter()
+            .flat_map(|side| side.boxes())
+            .fold(Aabb::EMPTY, |u, b| u.union(b));
+        let grid = |side: &Side| Occupancy::over(bounds, side.boxes());
+        let near_vertices = grid(&near.vertices);
+        let cells = vertices
+            .boxes
+            .par_iter()
+            .map(|b| [near_vertices.cell_of(b.min), near_vertices.cell_of(b.max)])
+            .collect();
+        Self {
+            vertices,
+            near_vertices,
+            near_triangles: grid(&near.triangles),
+            near_edges: grid(&near.edges),
+            cells,
+        }
+    }
+
+    /// Whether the element with vertices `ids`, none in the focus, may meet a box of `grid`
+    /// (one of this frame's). Its box's cell range is that of its vertices' boxes.
+    #[inline]
+    fn far<const K: usize>(&self, grid: &Occupancy, ids: [u32; K]) -> bool {
+        if self.vertices.flags(ids) & FOCUS != 0 {
+            return false;
+        }
+        let [mut lo, mut hi] = self.cells[ids[0] as usize];
+        for &v in &ids[1..] {
+            let [l, h] = self.cells[v as usize];
+            for k in 0..3 {
+                lo[k] = lo[k].min(l[k]);
+                hi[k] = hi[k].max(h[k]);
+            }
+        }
+        grid.may_overlap_cells(lo, hi)
+    }
+}
+
+/// The ids `i < count` with `flagged(i)`, in order.
+fn flagged_ids(count: u32, flagged: impl Fn(u32) -> bool + Sync) -> Vec<u32> {
+    (0..count).into_par_iter().filter(|&i| flagged(i)).collect()
+}
+
+/// Bits needed for the ids `0..count`.
+fn id_bits(count: usize) -> u32 {
+    usize::BITS - count.saturating_sub(1).leading_zeros()
+}
+
+/// The overlapping item pairs of `a` against `b` (`None`: `a` against itself, each unordered
+/// pair once) that `key` keeps, as keys, one list per parallel task.
+fn overlapping_keys(
+    a: &Side,
+    b: Option<&Side>,
+    key: impl Fn((u32, &Aabb, bool), (u32, &Aabb, bool)) -> Option<u64> + Sync,
+) -> Vec<Vec<u64>> {
+    let keep = |out: &mut Vec<u64>, x, y| out.extend(key(x, y));
+    match b {
+        None => a
+            .tree
+            .self_overlaps(Vec::new, |out, i, j| keep(out, a.item(i), a.item(j))),
+        Some(b) => a.tree.cross_overlaps(&b.tree, Vec::new, |out, i, j| {
+            keep(out, a.item(i), b.item(j))
+        }),
+    }
+}
+
+/// The vertex-face pairs: near vertices against near and far triangles, far vertices against
+/// near triangles.
+fn vertex_face_pairs(mesh: &SweptMesh<'_>, near: &NearSets, far: &FarSets) -> KeyList {
+    let shift = id_bits(mesh.triangles.len());
+    let key = |(v, vb, vm): (u32, &Aabb, bool), (t, tb, tm): (u32, &Aabb, bool)| {
+        let fresh = (vm || tm) && !mesh.triangles[t as usize].contains(&v);
+        (fresh && vb.overlaps(tb)).then_some((u64::from(v) << shift) | u64::from(t))
+    };
+    let mut chunks = overlapping_keys(&near.vertices, Some(&near.triangles), key);
+    chunks.extend(overlapping_keys(&near.vertices, Some(&far.triangles), key));
+    chunks.extend(overlapping_keys(&far.vertices, Some(&near.triangles), key));
+    let bits = shift + id_bits(mesh.start.len());
+    KeyList {
+        keys: sort_chunks(&chunks, bits),
+        shift,
+    }
+}
+
+/// The edge-edge pairs: near edges against each other and against far edges.
+fn edge_edge_pairs(mesh: &SweptMesh<'_>, near: &NearSets, far: &FarSets) -> KeyList {
+    let shift = id_bits(mesh.edges.len());
+    let key = |(a, ab, am): (u32, &Aabb, bool), (b, bb, bm): (u32, &Aabb, bool)| {
+        let (ea, eb) = (mesh.edges[a as usize], mesh.edges[b as usize]);
+        let fresh = (am || bm) && !shares_vertex(&ea, &eb);
+        let (lo, hi) = (a.min(b), a.max(b));
+        (fresh && ab.overlaps(bb)).then_some((u64::from(lo) << shift) | u64::from(hi))
+    };
+    let mut chunks = overlapping_keys(&near.edges, None, key);
+    chunks.extend(overlapping_keys(&near.edges, Some(&far.edges), key));
+    KeyList {
+        keys: sort_chunks(&chunks, 2 * shift),
+        shift,
+    }
+}
