@@ -53,11 +53,9 @@ fn run_once(rig: &mut character_rig::Rig, resolver: &mut CollisionResolver, time
     let mut report = EvaluationReport::default();
     let cpu0 = thread_cpu_ns();
     resolver.resolve(&topology, &mush, &mut positions, &mut report);
-    if std::env::var("DM_CPU").is_ok() {
-        eprintln!(
-            "CPU resolve ms {:.1}",
-            (thread_cpu_ns() - cpu0) as f64 * 1e-6
-        );
+    if std::env::var("DM_BENCH_CPU").is_ok() {
+        let cpu_ms = (thread_cpu_ns() - cpu0) as f64 * 1e-6;
+        eprintln!("t={time}: resolve CPU time of the calling thread {cpu_ms:.1} ms");
     }
     if std::env::var("DM_BENCH_STATS").is_ok() {
         eprintln!("{:?}", resolver.last_sweep());

@@ -379,7 +379,7 @@ fn initial_state(
             let gap = Gap {
                 vector: p - q,
                 reach: &reach,
-                normals,
+                normals: (separation < widest / 3f64.sqrt()).then_some(normals),
             };
             bounded_state(pair.kind, &start, &end, gap, separation, params.slack)
         })
@@ -391,8 +391,17 @@ fn initial_state(
 struct Gap<'a> {
     vector: DVec3,
     reach: &'a [f64; 4],
-    /// The plane normals at the start and the end ([`plane_normals`]).
-    normals: [DVec3; 2],
+    /// The plane normals at the start and the end ([`plane_normals`]), when they are still
+    /// worth trying (they failed at a larger separation than the pair's).
+    normals: Option<[DVec3; 2]>,
+}
+
+impl Gap<'_> {
+    /// The axes [`hull_separated`] tries for this pair (zero ones are skipped).
+    fn axes(&self) -> [DVec3; 3] {
+        let [n0, n1] = self.normals.unwrap_or([DVec3::ZERO; 2]);
+        [self.vector, n0, n1]
+    }
 }
 
 /// The state of a pair farther than the contact distance of `separation` at the start, from
@@ -408,14 +417,7 @@ fn bounded_state(
 ) -> Start {
     let contact = separation * 3f64.sqrt();
     if provably_apart(kind, gap.vector.length(), gap.reach, contact, slack)
-        || hull_separated(
-            kind,
-            start,
-            end,
-            &[gap.vector, gap.normals[0], gap.normals[1]],
-            contact,
-            slack,
-        )
+        || hull_separated(kind, start, end, &gap.axes(), contact, slack)
     {
         return Start::Apart { separation };
     }
