@@ -180,13 +180,15 @@ fn relative_reach(kind: CollisionKind, start: &[DVec3; 4], end: &[DVec3; 4]) -> 
 
 /// A time in `[0, 1]` of the linear motion from `start` to `end` before which the pair
 /// provably stays farther apart than `contact` (Euclidean; `slack` absorbs rounding): 0 when
-/// it may already be in contact, infinity when it stays apart throughout.
+/// it may already be in contact, 1 or more (infinity when no bound limits it) when it stays
+/// apart throughout.
 ///
-/// Infinity comes from either bound that holds for this motion only: the relative-motion
-/// bound (the distance shrinks at most by the largest relative corner displacement) or a
-/// separating axis ([`axis_separated`]). Otherwise the distance shrinks at most at the
-/// largest relative corner speed, which gives the time. The closest points at the start are
-/// found once and serve both the distance and the axis.
+/// The bounds hold for this motion only: the distance shrinks at most at the largest
+/// relative corner speed, and the gap along the direction between the closest points at the
+/// start at most at the elements' closing speed along it; the later of the two times holds.
+/// When both fall short of the whole motion, a separating axis ([`axis_separated`]) may
+/// still prove it apart throughout. The closest points at the start are found once and
+/// serve the distance, the direction and the axis.
 pub fn contact_free_time(
     kind: CollisionKind,
     start: &[DVec3; 4],
@@ -214,11 +216,17 @@ pub fn contact_free_time_from(
         return 0.0;
     }
     let reach = relative_reach(kind, start, end);
-    if reach < margin || axis_separated(kind, start, end, start_gap, contact, slack) {
+    if reach < margin {
         return f64::INFINITY;
     }
     let along_gap = closing_along(start_gap / start_gap.length(), kind, start, end);
-    (margin / reach).max(along_gap.free_time(contact + slack))
+    let free = (margin / reach).max(along_gap.free_time(contact + slack));
+    // The axis test costs the closest points at the end: only when the bounds fall short.
+    if free < 1.0 && axis_separated(kind, start, end, start_gap, contact, slack) {
+        f64::INFINITY
+    } else {
+        free
+    }
 }
 
 /// The gap between a pair's elements along a fixed unit axis (the first element's lowest
