@@ -7,7 +7,13 @@
 //! of one pair in 100) against the old one (a hierarchy over the focus triangles queried by
 //! every triangle).
 //!
-//! `cargo bench --bench self_intersections` (`DM_BENCH_FILE=... DM_BENCH_TIME=7` to change).
+//! Then the reusable checker ([`SelfIntersectionChecker`], layout made once from the rest
+//! pose, refitted per call) against the one-shot functions, interleaved run by run in the
+//! same process, at the poses t = 9 s and t = 5 s (`DM_BENCH_POSES` to change): medians of
+//! `DM_BENCH_RUNS` runs and their ratio, full and focused checks, 1 and 2 threads.
+//!
+//! `cargo bench --bench self_intersections` (`DM_BENCH_FILE=... DM_BENCH_TIME=7` to change;
+//! `-- none` skips the Criterion part).
 
 #[path = "../tests/character_rig/mod.rs"]
 mod character_rig;
@@ -19,31 +25,107 @@ use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use deltamush::intersections::triangle_tree::{PosedMesh, TriangleTree};
-use deltamush::intersections::{intersecting_face_pairs, intersecting_face_pairs_near};
+use deltamush::intersections::{
+    SelfIntersectionChecker, intersecting_face_pairs, intersecting_face_pairs_near,
+};
 use deltamush::settings::Settings;
 use deltamush::topology::Topology;
 use glam::{DVec3, Vec3};
 use rayon::ThreadPool;
 
-/// The topology and the welded positions of plain Delta Mush at the chosen pose.
-fn posed() -> (Topology, Vec<DVec3>) {
+/// The topology and the welded positions of plain Delta Mush at the chosen pose, then at each
+/// of `DM_BENCH_POSES` (default 9 and 5 s).
+fn posed() -> (Topology, Vec<DVec3>, Vec<(f64, Vec<DVec3>)>) {
     let file = std::env::var("DM_BENCH_FILE")
         .unwrap_or_else(|_| "MakeHuman_female_game_engine_subdiv1.glb".into());
     let time: f64 = std::env::var("DM_BENCH_TIME")
         .ok()
         .and_then(|t| t.parse().ok())
         .unwrap_or(9.0);
-    let mut rig = character_rig::rig(&file, &Settings::default());
-    let bones = rig.bones(0, time);
-    let mut out = vec![Vec3::ZERO; rig.character.mesh.positions.len()];
-    rig.plain.evaluate(&bones, &mut out).expect("evaluate");
-    let points = rig
-        .plain
-        .welded_positions()
-        .iter()
-        .map(|p| p.as_dvec3())
+    let poses: Vec<f64> = std::env::var("DM_BENCH_POSES")
+        .unwrap_or_else(|_| "9,5".into())
+        .split(',')
+        .map(|t| t.trim().parse().expect("a time"))
         .collect();
-    (rig.plain.topology().clone(), points)
+    let mut rig = character_rig::rig(&file, &Settings::default());
+    let mut pose = |time: f64| -> Vec<DVec3> {
+        let bones = rig.bones(0, time);
+        let mut out = vec![Vec3::ZERO; rig.character.mesh.positions.len()];
+        rig.plain.evaluate(&bones, &mut out).expect("evaluate");
+        let welded = rig.plain.welded_positions();
+        welded.iter().map(|p| p.as_dvec3()).collect()
+    };
+    let points = pose(time);
+    let others = poses.iter().map(|&t| (t, pose(t))).collect();
+    (rig.plain.topology().clone(), points, others)
+}
+
+/// Times `old` and `new` alternately `runs` times on `pool` (so both see the same load),
+/// checks that they agree, and prints their medians and ratio as a table row.
+fn interleaved(
+    label: &str,
+    runs: usize,
+    pool: &ThreadPool,
+    mut old: impl FnMut() -> Vec<[u32; 2]> + Send,
+    mut new: impl FnMut() -> Vec<[u32; 2]> + Send,
+) {
+    let (mut t_old, mut t_new) = (Vec::new(), Vec::new());
+    let mut pairs = 0;
+    for _ in 0..runs {
+        let clock = Instant::now();
+        let a = pool.install(&mut old);
+        t_old.push(ms(clock));
+        let clock = Instant::now();
+        let b = pool.install(&mut new);
+        t_new.push(ms(clock));
+        assert_eq!(a, b, "{label}: the checker disagrees");
+        pairs = a.len();
+    }
+    let (old, new) = (median(t_old), median(t_new));
+    println!(
+        "| {label} | {} | {pairs} | {old:.2} | {new:.2} | {:.2} |",
+        pool.current_num_threads(),
+        new / old
+    );
+}
+
+/// The one-shot functions against the reusable checker (made once from the rest pose) at
+/// each pose: full check, and focused on the faces of the pairs and on one pair in 100.
+fn checker_table(topology: &Topology, poses: &[(f64, Vec<DVec3>)], pools: &[ThreadPool]) {
+    let runs: usize = std::env::var("DM_BENCH_RUNS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(9);
+    let mut checker = SelfIntersectionChecker::new(topology);
+    println!("one-shot (old) against the checker (new), interleaved; medians of {runs} runs, ms");
+    println!("| check | threads | pairs | old | new | new / old |");
+    println!("|---|---|---|---|---|---|");
+    for (time, points) in poses {
+        let pairs = intersecting_face_pairs(topology, points);
+        let few: Vec<[u32; 2]> = pairs.iter().step_by(100).copied().collect();
+        let foci = [
+            ("near", focus_around(topology, &pairs)),
+            ("near 1%", focus_around(topology, &few)),
+        ];
+        for pool in pools {
+            interleaved(
+                &format!("t = {time} full"),
+                runs,
+                pool,
+                || intersecting_face_pairs(topology, points),
+                || checker.intersecting_pairs(topology, points),
+            );
+            for (name, focus) in &foci {
+                interleaved(
+                    &format!("t = {time} {name}"),
+                    runs,
+                    pool,
+                    || intersecting_face_pairs_near(topology, points, focus),
+                    || checker.intersecting_pairs_near(topology, points, focus),
+                );
+            }
+        }
+    }
 }
 
 /// The vertices of the faces of `pairs` and their neighbours (a focus like the resolver's).
@@ -145,7 +227,7 @@ fn phase_row<const N: usize, const TIMED: usize>(
 }
 
 fn self_intersections(c: &mut Criterion) {
-    let (topology, points) = posed();
+    let (topology, points, poses) = posed();
     let runs: usize = std::env::var("DM_BENCH_RUNS")
         .ok()
         .and_then(|r| r.parse().ok())
@@ -158,6 +240,7 @@ fn self_intersections(c: &mut Criterion) {
                 .unwrap()
         })
         .into();
+    checker_table(&topology, &poses, &pools);
     println!(
         "{} welded vertices, {} triangles; phase medians of {runs} runs, ms",
         points.len(),

@@ -1,6 +1,7 @@
 //! Static self-intersection check: pairs of faces whose triangles intersect, skipping pairs
 //! that share a (welded) vertex, decided exactly.
 //!
+//! - [`checker`]: the same check of one mesh at many poses, the hierarchy's layout made once.
 //! - [`exact`]: the exact triangle-triangle test (Shewchuk's adaptive predicates).
 //! - [`filter`]: the same answer, with the clear cases decided in floating point under a
 //!   rigorous error bound.
@@ -11,6 +12,7 @@
 //! whose boxes overlap with [`triangles_intersect`] (the old check): the hierarchy only skips
 //! pairs whose boxes are disjoint, and the filter only answers where it is certain.
 
+pub mod checker;
 pub mod exact;
 pub mod filter;
 pub mod triangle_tree;
@@ -18,6 +20,7 @@ pub mod triangle_tree;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
+pub use checker::SelfIntersectionChecker;
 pub use exact::{segment_meets_triangle, triangles_intersect};
 use triangle_tree::{PosedMesh, TriangleTree};
 

@@ -145,6 +145,25 @@ const ABOVE_DIAGONAL: u32 = 0b0000_1000_1100_1110;
 /// Child pairs with `j ≥ i`: a node against itself also descends each child against itself.
 const ON_OR_ABOVE_DIAGONAL: u32 = 0b1000_1100_1110_1111;
 
+/// Per node of a [`BoxTree`], the children (bits) holding a marked item (see
+/// [`BoxTree::marks`]).
+#[derive(Clone, Debug, Default)]
+pub struct Marks {
+    /// By level, as the tree's levels.
+    levels: Vec<Vec<u8>>,
+    /// The node above the root: bit 0 iff some item is marked.
+    above_root: u8,
+}
+
+/// The child pairs (bits `4i + j`) with child `i` marked in `a` or child `j` marked in `b`.
+#[inline(always)]
+fn marked_child_pairs(a: u8, b: u8) -> u32 {
+    // Bit i of `a` spread to the four bits 4i..4i + 4; bit j of `b` to bits j, j + 4, ...
+    let (a, b) = (u32::from(a), u32::from(b));
+    let rows = (a & 1) * 0xF | (a >> 1 & 1) * 0xF0 | (a >> 2 & 1) * 0xF00 | (a >> 3 & 1) * 0xF000;
+    rows | b * 0x1111
+}
+
 /// Two nodes on one level to descend together: `a` of the first tree, `b` of the second (or
 /// the same).
 #[derive(Clone, Copy, Debug)]
@@ -167,6 +186,13 @@ pub struct BoxTree {
     above_root: Node,
 }
 
+impl Default for BoxTree {
+    /// The hierarchy over no item.
+    fn default() -> Self {
+        Self::with_order(Vec::new())
+    }
+}
+
 impl BoxTree {
     /// Builds the hierarchy over `boxes` (item `i` is `boxes[i]`), rounded outward to single
     /// precision.
@@ -183,32 +209,30 @@ impl BoxTree {
     /// of their centres on `grid` (ties by id).
     pub fn build_on(grid: &MortonGrid, boxes: &[Box32]) -> Self {
         let order = order_by_code(boxes.par_iter().map(|b| grid.code((b.min + b.max) * 0.5)));
-        if order.is_empty() {
-            return Self {
-                order,
-                levels: Vec::new(),
-                above_root: Node::EMPTY,
-            };
-        }
-        let leaves = order
-            .par_chunks(WIDTH)
-            .map(|ids| Node::of_boxes(ids.iter().map(|&i| boxes[i as usize])))
-            .collect();
-        let mut levels: Vec<Vec<Node>> = vec![leaves];
-        while levels[levels.len() - 1].len() > 1 {
-            let below = &levels[levels.len() - 1];
-            let level = below
-                .par_chunks(WIDTH)
-                .map(|nodes| Node::of_boxes(nodes.iter().map(Node::bounds)))
-                .collect();
-            levels.push(level);
-        }
-        let above_root = Node::of_boxes([levels[levels.len() - 1][0].bounds()]);
+        let mut levels = empty_levels(order.len());
+        let above_root = refit_levels(&mut levels, order.len(), |k| boxes[order[k] as usize]);
         Self {
             order,
             levels,
             above_root,
         }
+    }
+
+    /// The hierarchy over items in leaf order `order` (a permutation of the item ids), with
+    /// every box empty until [`BoxTree::refit`] sets them: the layout, made once, for items
+    /// that move every frame.
+    pub fn with_order(order: Vec<u32>) -> Self {
+        Self {
+            levels: empty_levels(order.len()),
+            order,
+            above_root: Node::EMPTY,
+        }
+    }
+
+    /// Sets every box, bottom-up and in parallel, keeping the layout: `item_box(k)` is the
+    /// box of the item at leaf position `k` (an index into [`BoxTree::order`]).
+    pub fn refit(&mut self, item_box: impl Fn(usize) -> Box32 + Sync) {
+        self.above_root = refit_levels(&mut self.levels, self.order.len(), item_box);
     }
 
     /// Number of items.
@@ -234,7 +258,57 @@ impl BoxTree {
         new: impl Fn() -> A + Sync + Send,
         visit: impl Fn(&mut A, u32, u32) + Sync + Send,
     ) -> Vec<A> {
-        self.overlaps(self, true, new, visit)
+        self.overlaps(self, true, &|_, _, _| u32::MAX, new, visit)
+    }
+
+    /// The pairs of [`BoxTree::self_overlaps`] with at least one item marked in `marks` (made
+    /// by [`BoxTree::marks`] on this tree); subtrees without a marked item are only descended
+    /// against marked ones.
+    pub fn marked_self_overlaps<A: Send>(
+        &self,
+        marks: &Marks,
+        new: impl Fn() -> A + Sync + Send,
+        visit: impl Fn(&mut A, u32, u32) + Sync + Send,
+    ) -> Vec<A> {
+        let allowed = |level: u32, a: u32, b: u32| {
+            let mark = |node: u32| match marks.levels.get(level as usize) {
+                Some(nodes) => nodes[node as usize],
+                None => marks.above_root,
+            };
+            marked_child_pairs(mark(a), mark(b))
+        };
+        self.overlaps(self, true, &allowed, new, visit)
+    }
+
+    /// Per node, which of its children hold an item with `marked(k)` (`k`: leaf position),
+    /// for [`BoxTree::marked_self_overlaps`].
+    pub fn marks(&self, marked: impl Fn(usize) -> bool + Sync) -> Marks {
+        let count = self.order.len();
+        let mut levels: Vec<Vec<u8>> = Vec::with_capacity(self.levels.len());
+        if let Some(leaves) = self.levels.first() {
+            let leaf_marks = (0..leaves.len())
+                .into_par_iter()
+                .with_min_len(256)
+                .map(|i| {
+                    let items = i * WIDTH..(i * WIDTH + WIDTH).min(count);
+                    items.fold(0u8, |m, k| m | u8::from(marked(k)) << (k - i * WIDTH))
+                })
+                .collect();
+            levels.push(leaf_marks);
+        }
+        while levels.len() < self.levels.len() {
+            let below = &levels[levels.len() - 1];
+            let level = below
+                .chunks(WIDTH)
+                .map(|nodes| {
+                    let any = nodes.iter().enumerate();
+                    any.fold(0u8, |m, (c, &n)| m | u8::from(n != 0) << c)
+                })
+                .collect();
+            levels.push(level);
+        }
+        let above_root = levels.last().map_or(0, |root| u8::from(root[0] != 0));
+        Marks { levels, above_root }
     }
 
     /// For every position `i` of this tree and `j` of `other` whose item boxes overlap, calls
@@ -245,14 +319,17 @@ impl BoxTree {
         new: impl Fn() -> A + Sync + Send,
         visit: impl Fn(&mut A, u32, u32) + Sync + Send,
     ) -> Vec<A> {
-        self.overlaps(other, false, new, visit)
+        self.overlaps(other, false, &|_, _, _| u32::MAX, new, visit)
     }
 
-    /// The traversal behind both public ones (`same`: `other` is this tree, report `i < j`).
+    /// The traversal behind the public ones (`same`: `other` is this tree, report `i < j`;
+    /// `allowed(level, a, b)`: the child pairs of nodes `a`, `b` of `level` that may be
+    /// descended, as bits `4i + j`).
     fn overlaps<A: Send>(
         &self,
         other: &Self,
         same: bool,
+        allowed: &(impl Fn(u32, u32, u32) -> u32 + Sync),
         new: impl Fn() -> A + Sync + Send,
         visit: impl Fn(&mut A, u32, u32) + Sync + Send,
     ) -> Vec<A> {
@@ -263,6 +340,7 @@ impl BoxTree {
             a: self,
             b: other,
             same,
+            allowed,
         };
         // One level above the higher root: its single child pair is the two roots.
         let level = self.levels.len().max(other.levels.len()) as u32;
@@ -285,14 +363,63 @@ impl BoxTree {
     }
 }
 
+/// The levels over `count` items, every box empty: [`WIDTH`] items a leaf, [`WIDTH`] nodes a
+/// parent, up to a single root (none without items).
+fn empty_levels(count: usize) -> Vec<Vec<Node>> {
+    let mut levels = Vec::new();
+    let mut nodes = count;
+    while nodes > 0 {
+        nodes = nodes.div_ceil(WIDTH);
+        levels.push(vec![Node::EMPTY; nodes]);
+        if nodes == 1 {
+            break;
+        }
+    }
+    levels
+}
+
+/// Sets the boxes of `levels` (a layout of [`BoxTree::with_order`] over `count` items) from
+/// `item_box(k)` for leaf position `k`, bottom-up and in parallel; returns the node above the
+/// root (empty when there are no items).
+fn refit_levels(
+    levels: &mut [Vec<Node>],
+    count: usize,
+    item_box: impl Fn(usize) -> Box32 + Sync,
+) -> Node {
+    let Some(leaves) = levels.first_mut() else {
+        return Node::EMPTY;
+    };
+    leaves
+        .par_iter_mut()
+        .with_min_len(256)
+        .enumerate()
+        .for_each(|(i, node)| {
+            let items = i * WIDTH..(i * WIDTH + WIDTH).min(count);
+            *node = Node::of_boxes(items.map(&item_box));
+        });
+    for level in 1..levels.len() {
+        let (below, above) = levels.split_at_mut(level);
+        above[0]
+            .par_iter_mut()
+            .with_min_len(64)
+            .zip(below[level - 1].par_chunks(WIDTH))
+            .for_each(|(node, children)| {
+                *node = Node::of_boxes(children.iter().map(Node::bounds));
+            });
+    }
+    Node::of_boxes([levels[levels.len() - 1][0].bounds()])
+}
+
 /// One traversal: tree `a` against tree `b` (the same tree when `same`).
-struct Walk<'t> {
+struct Walk<'t, F> {
     a: &'t BoxTree,
     b: &'t BoxTree,
     same: bool,
+    /// The child pairs that may be descended (see [`BoxTree::overlaps`]).
+    allowed: &'t F,
 }
 
-impl Walk<'_> {
+impl<F: Fn(u32, u32, u32) -> u32> Walk<'_, F> {
     /// Tests the children of `pair.a` against those of `pair.b`. On the leaf level calls
     /// `items(i, j)` for the overlapping item pairs; above it calls `child` with the
     /// overlapping child pairs. A node against itself (only in a self traversal) yields each
@@ -309,6 +436,7 @@ impl Walk<'_> {
             self.b.node(pair.level, pair.b),
         );
         let mut mask = (0..WIDTH).fold(0, |m, i| m | nb.overlapping(&na.child(i)) << (WIDTH * i));
+        mask &= (self.allowed)(pair.level, pair.a, pair.b);
         if self.same && pair.a == pair.b {
             mask &= if pair.level == 0 {
                 ABOVE_DIAGONAL

@@ -34,7 +34,6 @@ pub struct PosedMesh<'a> {
 impl<'a> PosedMesh<'a> {
     /// The mesh `topology` with its welded vertices at `points`.
     pub fn new(topology: &'a Topology, points: &'a [DVec3]) -> Self {
-        let polygons = topology.face_offsets.windows(2).any(|w| w[1] - w[0] > 3);
         let bounds = points
             .par_iter()
             .map(|&p| Aabb::of_points([p]))
@@ -43,14 +42,30 @@ impl<'a> PosedMesh<'a> {
             .par_iter()
             .map(|&p| Box32::outward(&Aabb::of_points([p])))
             .collect();
+        Self::from_point_boxes(topology, points, point_boxes, &bounds)
+    }
+
+    /// The mesh `topology` with its welded vertices at `points`, given each point's box
+    /// ([`Box32::outward`]) and the box of all points.
+    pub(crate) fn from_point_boxes(
+        topology: &'a Topology,
+        points: &'a [DVec3],
+        point_boxes: Vec<Box32>,
+        bounds: &Aabb,
+    ) -> Self {
         Self {
             topology,
             points,
             point_boxes,
-            grid: MortonGrid::new(&bounds),
-            scale: FilterScale::of_bounds(&bounds),
-            polygons,
+            grid: MortonGrid::new(bounds),
+            scale: FilterScale::of_bounds(bounds),
+            polygons: has_polygons(topology),
         }
+    }
+
+    /// The point boxes, to reuse their storage.
+    pub(crate) fn into_point_boxes(self) -> Vec<Box32> {
+        self.point_boxes
     }
 
     /// The corners of triangle `t`.
@@ -76,8 +91,20 @@ impl<'a> PosedMesh<'a> {
     /// outward commutes with minima and maxima).
     #[inline]
     pub fn triangle_box32(&self, t: u32) -> Box32 {
-        let [a, b, c] = self.topology.triangles[t as usize].map(|v| &self.point_boxes[v as usize]);
+        self.corners_box32(self.topology.triangles[t as usize])
+    }
+
+    /// A single-precision box holding the triangle of three welded vertices.
+    #[inline]
+    fn corners_box32(&self, vertices: [u32; 3]) -> Box32 {
+        let [a, b, c] = vertices.map(|v| &self.point_boxes[v as usize]);
         a.union(b).union(c)
+    }
+
+    /// A single-precision box holding the triangle of `entry`.
+    #[inline]
+    pub(crate) fn entry_box32(&self, entry: &Entry) -> Box32 {
+        self.corners_box32(entry.vertices)
     }
 
     /// The welded corners of input face `f`.
@@ -100,13 +127,33 @@ impl<'a> PosedMesh<'a> {
     }
 }
 
+/// Whether some face of `topology` has more than three corners.
+fn has_polygons(topology: &Topology) -> bool {
+    topology.face_offsets.windows(2).any(|w| w[1] - w[0] > 3)
+}
+
 /// What the decision needs of a triangle, stored in leaf order.
 #[derive(Clone, Copy, Debug)]
-struct Entry {
+pub(crate) struct Entry {
     /// Welded corners.
     vertices: [u32; 3],
     /// Input face.
     face: u32,
+}
+
+impl Entry {
+    /// Triangle `t` of `topology`.
+    pub(crate) fn of(topology: &Topology, t: u32) -> Self {
+        Self {
+            vertices: topology.triangles[t as usize],
+            face: topology.triangle_faces[t as usize],
+        }
+    }
+
+    /// Whether a corner is flagged in `flags` (one per welded vertex).
+    pub(crate) fn touches(&self, flags: &[bool]) -> bool {
+        self.vertices.iter().any(|&v| flags[v as usize])
+    }
 }
 
 /// Triangles of a [`PosedMesh`] in a [`BoxTree`], with their corner and face ids in leaf
@@ -125,15 +172,14 @@ impl TriangleTree {
         let entries = tree
             .order()
             .par_iter()
-            .map(|&k| {
-                let t = ids[k as usize] as usize;
-                Entry {
-                    vertices: mesh.topology.triangles[t],
-                    face: mesh.topology.triangle_faces[t],
-                }
-            })
+            .map(|&k| Entry::of(mesh.topology, ids[k as usize]))
             .collect();
         Self { tree, entries }
+    }
+
+    /// The hierarchy and the entries in its leaf order.
+    pub(crate) fn into_parts(self) -> (BoxTree, Vec<Entry>) {
+        (self.tree, self.entries)
     }
 
     /// The hierarchy (for counting the box-overlap candidates).
@@ -162,14 +208,19 @@ impl TriangleTree {
     }
 
     /// Pushes the face pair of position `i` of this tree and `j` of `other` if they count and
-    /// intersect. Most candidates are neighbours sharing a vertex: that test is inlined into
-    /// the traversal, the geometry is not.
+    /// intersect ([`decide`]).
     #[inline(always)]
     fn decide(&self, other: &Self, mesh: &PosedMesh<'_>, i: u32, j: u32, out: &mut Vec<[u32; 2]>) {
-        let (a, b) = (&self.entries[i as usize], &other.entries[j as usize]);
-        if !mesh.related(a, b) && intersect(mesh, a, b) {
-            out.push([a.face.min(b.face), a.face.max(b.face)]);
-        }
+        decide(mesh, &self.entries[i as usize], &other.entries[j as usize], out);
+    }
+}
+
+/// Pushes the face pair of two triangles if they count and intersect. Most candidates are
+/// neighbours sharing a vertex: that test is inlined into the traversal, the geometry is not.
+#[inline(always)]
+pub(crate) fn decide(mesh: &PosedMesh<'_>, a: &Entry, b: &Entry, out: &mut Vec<[u32; 2]>) {
+    if !mesh.related(a, b) && intersect(mesh, a, b) {
+        out.push([a.face.min(b.face), a.face.max(b.face)]);
     }
 }
 
