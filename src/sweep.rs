@@ -22,7 +22,7 @@ use glam::{DVec3, Vec3};
 use crate::ccd::broad::{SweptMesh, triangle_edges};
 use crate::deformer::EvaluationReport;
 use crate::error::{Error, Result};
-use crate::intersections::{intersecting_face_pairs, intersecting_face_pairs_near};
+use crate::intersections::SelfIntersectionChecker;
 use crate::settings::CollisionSettings;
 use crate::topology::Topology;
 use events::{SweepOutcome, SweepParams, SweepStats, Verdict, point_at, sweep};
@@ -92,6 +92,8 @@ pub struct CollisionResolver {
     /// Every edge of the triangulation (diagonals of polygons included).
     edges: Vec<[u32; 2]>,
     rest: RestOverlaps,
+    /// The exact static check, its hierarchy laid out once from the rest pose.
+    checker: SelfIntersectionChecker,
     /// Per welded vertex: inside the region of interest (`None` = everywhere).
     roi: Option<Vec<bool>>,
     /// The vertices the current sweep resolves around (`None` = everywhere).
@@ -139,6 +141,7 @@ impl CollisionResolver {
             params,
             edges: triangle_edges(&topology.triangles),
             rest: RestOverlaps::new(topology),
+            checker: SelfIntersectionChecker::new(topology),
             roi,
             focus: None,
             boundary: boundary_vertices(topology),
@@ -251,7 +254,9 @@ impl CollisionResolver {
                 around[v as usize] = true;
             }
         }
-        let in_mush = intersecting_face_pairs_near(topology, mush, &around);
+        let in_mush = self
+            .checker
+            .intersecting_pairs_near(topology, mush, &around);
         self.timings.check_ms += clock.elapsed().as_secs_f64() * 1e3;
         pairs.iter().all(|p| in_mush.binary_search(p).is_ok())
     }
@@ -259,7 +264,7 @@ impl CollisionResolver {
     /// Face pairs intersecting at `points` that do not intersect in the rest mesh.
     fn new_intersections(&mut self, topology: &Topology, points: &[DVec3]) -> Vec<[u32; 2]> {
         let clock = Instant::now();
-        let mut pairs = intersecting_face_pairs(topology, points);
+        let mut pairs = self.checker.intersecting_pairs(topology, points);
         pairs.retain(|p| !self.rest.contains(p));
         self.timings.check_ms += clock.elapsed().as_secs_f64() * 1e3;
         pairs
@@ -296,7 +301,9 @@ impl CollisionResolver {
             .copied()
             .filter(|&[f, g]| untouched(f) && untouched(g))
             .collect();
-        let mut near = intersecting_face_pairs_near(topology, current, &changed);
+        let mut near = self
+            .checker
+            .intersecting_pairs_near(topology, current, &changed);
         near.retain(|p| !self.rest.contains(p));
         left.extend(near);
         left.sort_unstable();

@@ -1,14 +1,16 @@
 //! The static self-intersection check against references: a brute force over every triangle
 //! pair with the exact predicates on random and degenerate meshes (lattice points: coplanar,
 //! touching, duplicated points; tiny, huge and offset coordinates; near-flat triangles; quads),
-//! and the old implementation on real characters at posed frames.
+//! and the old implementation on real characters at posed frames; the reusable checker
+//! (layout made once from the rest pose, refitted to each pose checked) against both.
 
 mod character_rig;
 mod intersection_reference;
 mod test_rng;
 
 use deltamush::intersections::{
-    find_self_intersections, intersecting_face_pairs, intersecting_face_pairs_near,
+    SelfIntersectionChecker, find_self_intersections, intersecting_face_pairs,
+    intersecting_face_pairs_near,
 };
 use deltamush::settings::Settings;
 use deltamush::topology::{FaceList, Topology};
@@ -94,14 +96,31 @@ fn assert_same_pairs(found: &[[u32; 2]], expected: &[[u32; 2]], label: &str) {
     }
 }
 
-/// Asserts that the check and its focused variant equal the brute force at `points`.
+/// Asserts that the check and its focused variant equal the brute force at `points`, both as
+/// one-shot functions and through a checker laid out from the rest pose (the points are
+/// another pose: the refit path), used twice (its storage reused) and for a second focus.
 fn assert_equals_brute_force(topology: &Topology, points: &[DVec3], label: &str) -> usize {
     let expected = reference::brute_force(topology, points);
     assert_same_pairs(&intersecting_face_pairs(topology, points), &expected, label);
-    let focus: Vec<bool> = (0..points.len()).map(|v| v % 5 == 0).collect();
-    let near = reference::brute_force_near(topology, points, &focus);
-    let found = intersecting_face_pairs_near(topology, points, &focus);
-    assert_same_pairs(&found, &near, &format!("{label}: near"));
+    let mut checker = SelfIntersectionChecker::new(topology);
+    for round in 0..2 {
+        let found = checker.intersecting_pairs(topology, points);
+        assert_same_pairs(&found, &expected, &format!("{label}: checker {round}"));
+    }
+    for modulus in [5, 23] {
+        let focus: Vec<bool> = (0..points.len()).map(|v| v % modulus == 0).collect();
+        let near = reference::brute_force_near(topology, points, &focus);
+        let found = intersecting_face_pairs_near(topology, points, &focus);
+        assert_same_pairs(&found, &near, &format!("{label}: near {modulus}"));
+        let found = checker.intersecting_pairs_near(topology, points, &focus);
+        assert_same_pairs(&found, &near, &format!("{label}: checker near {modulus}"));
+    }
+    let nothing = vec![false; points.len()];
+    assert!(
+        checker
+            .intersecting_pairs_near(topology, points, &nothing)
+            .is_empty()
+    );
     expected.len()
 }
 
@@ -194,6 +213,9 @@ const FRAMES: [(&str, usize, f64); 4] = [
 
 #[test]
 fn posed_characters_equal_the_old_check() {
+    // One checker per character, laid out from the rest pose, checking every frame and the
+    // mush in turn (refitted each time).
+    let mut checkers: Vec<(&str, SelfIntersectionChecker)> = Vec::new();
     for (file, animation, time) in FRAMES {
         let mut rig = character_rig::rig(file, &Settings::default());
         let bones = rig.bones(animation, time);
@@ -212,10 +234,16 @@ fn posed_characters_equal_the_old_check() {
             .iter()
             .map(|p| p.as_dvec3())
             .collect();
+        if checkers.last().is_none_or(|(f, _)| *f != file) {
+            checkers.push((file, SelfIntersectionChecker::new(&topology)));
+        }
+        let checker = &mut checkers.last_mut().expect("a checker").1;
         for (name, points) in [("posed", &posed), ("mush", &mush)] {
             let label = format!("{file} t = {time} {name}");
             let old = reference::face_pairs(&topology, points);
             assert_same_pairs(&intersecting_face_pairs(&topology, points), &old, &label);
+            let found = checker.intersecting_pairs(&topology, points);
+            assert_same_pairs(&found, &old, &format!("{label}: checker"));
             // The focus: every vertex of a face in an old pair, and a scattering elsewhere.
             let mut focus: Vec<bool> = (0..points.len()).map(|v| v % 97 == 0).collect();
             for &f in old.iter().flatten() {
@@ -224,6 +252,8 @@ fn posed_characters_equal_the_old_check() {
             let old_near = reference::face_pairs_near(&topology, points, &focus);
             let near = intersecting_face_pairs_near(&topology, points, &focus);
             assert_same_pairs(&near, &old_near, &format!("{label}: near"));
+            let near = checker.intersecting_pairs_near(&topology, points, &focus);
+            assert_same_pairs(&near, &old_near, &format!("{label}: checker near"));
             if file.starts_with("MakeHuman") {
                 assert!(old.len() > 100, "{label}: {}", old.len());
             }

@@ -578,6 +578,33 @@ mod tests {
     }
 
     #[test]
+    fn refitted_and_marked_overlaps_equal_brute_force() {
+        for n in [0, 1, 3, 4, 5, 17, 100, 2000] {
+            // Laid out for one set of boxes, refitted to another of the same count.
+            let (first, second) = (boxes(n, 1 + n as u64), boxes(n, 99 + n as u64));
+            let mut tree = BoxTree::build(&first);
+            let order = tree.order().to_vec();
+            let fitted: Vec<Box32> = second.iter().map(Box32::outward).collect();
+            tree.refit(|k| fitted[order[k] as usize]);
+            let found = tree.self_overlaps(Vec::new, |out, i, j| out.push([i, j]));
+            let expected = brute(&second, &second, true);
+            assert_eq!(pairs_of(found, &tree, &tree, true), expected, "n = {n}");
+            let marked = |id: u32| id % 7 == 3;
+            let marks = tree.marks(|k| marked(order[k]));
+            let found = tree.marked_self_overlaps(&marks, Vec::new, |out, i, j| out.push([i, j]));
+            let expected: Vec<[u32; 2]> = expected
+                .into_iter()
+                .filter(|&[i, j]| marked(i) || marked(j))
+                .collect();
+            assert_eq!(
+                pairs_of(found, &tree, &tree, true),
+                expected,
+                "marked, n = {n}"
+            );
+        }
+    }
+
+    #[test]
     fn touching_boxes_overlap_after_rounding() {
         // 0.1 is not a float: boxes meeting at x = 0.1 must still meet after rounding.
         let left = Aabb {

@@ -33,7 +33,11 @@ pub struct SelfIntersectionChecker {
 impl SelfIntersectionChecker {
     /// The checker of `topology` with the layout of its rest pose.
     pub fn new(topology: &Topology) -> Self {
-        let rest: Vec<DVec3> = topology.positions.par_iter().map(|p| p.as_dvec3()).collect();
+        let rest: Vec<DVec3> = topology
+            .positions
+            .par_iter()
+            .map(|p| p.as_dvec3())
+            .collect();
         Self::with_layout_of(topology, &rest)
     }
 
@@ -58,7 +62,12 @@ impl SelfIntersectionChecker {
     pub fn intersecting_pairs(&mut self, topology: &Topology, points: &[DVec3]) -> Vec<[u32; 2]> {
         let mesh = self.refit(topology, points);
         let found = self.tree.self_overlaps(Vec::new, |out, i, j| {
-            decide(&mesh, &self.entries[i as usize], &self.entries[j as usize], out);
+            decide(
+                &mesh,
+                &self.entries[i as usize],
+                &self.entries[j as usize],
+                out,
+            );
         });
         self.point_boxes = mesh.into_point_boxes();
         sorted_unique(found.concat())
@@ -77,12 +86,23 @@ impl SelfIntersectionChecker {
         points: &[DVec3],
         focus: &[bool],
     ) -> Vec<[u32; 2]> {
-        assert_eq!(focus.len(), points.len(), "one focus flag per welded vertex");
+        assert_eq!(
+            focus.len(),
+            points.len(),
+            "one focus flag per welded vertex"
+        );
         let mesh = self.refit(topology, points);
         let marks = self.tree.marks(|k| self.entries[k].touches(focus));
-        let found = self.tree.marked_self_overlaps(&marks, Vec::new, |out, i, j| {
-            decide(&mesh, &self.entries[i as usize], &self.entries[j as usize], out);
-        });
+        let found = self
+            .tree
+            .marked_self_overlaps(&marks, Vec::new, |out, i, j| {
+                decide(
+                    &mesh,
+                    &self.entries[i as usize],
+                    &self.entries[j as usize],
+                    out,
+                );
+            });
         self.point_boxes = mesh.into_point_boxes();
         sorted_unique(found.concat())
     }

@@ -26,9 +26,6 @@ pub struct PosedMesh<'a> {
     grid: MortonGrid,
     /// The floating-point filter's scale for these positions.
     scale: FilterScale,
-    /// Whether some face has more than three corners (faces can then share a vertex that
-    /// their triangles do not).
-    polygons: bool,
 }
 
 impl<'a> PosedMesh<'a> {
@@ -59,7 +56,6 @@ impl<'a> PosedMesh<'a> {
             point_boxes,
             grid: MortonGrid::new(bounds),
             scale: FilterScale::of_bounds(bounds),
-            polygons: has_polygons(topology),
         }
     }
 
@@ -119,17 +115,13 @@ impl<'a> PosedMesh<'a> {
     #[inline(always)]
     fn related(&self, a: &Entry, b: &Entry) -> bool {
         // `|` rather than `||`: one branch instead of one per corner pair.
-        let corner = |v: u32| (v == b.vertices[0]) | (v == b.vertices[1]) | (v == b.vertices[2]);
+        let [p, q, r] = b.vertices;
+        let corner = |v: u32| (v == p) | (v == q) | (v == r) | (v == b.extra);
         let [x, y, z] = a.vertices;
-        (a.face == b.face) | corner(x) | corner(y) | corner(z)
-            || (self.polygons
+        (a.face == b.face) | corner(x) | corner(y) | corner(z) | corner(a.extra)
+            || ((a.large | b.large)
                 && shares_vertex(self.face_corners(a.face), self.face_corners(b.face)))
     }
-}
-
-/// Whether some face of `topology` has more than three corners.
-fn has_polygons(topology: &Topology) -> bool {
-    topology.face_offsets.windows(2).any(|w| w[1] - w[0] > 3)
 }
 
 /// What the decision needs of a triangle, stored in leaf order.
@@ -137,16 +129,31 @@ fn has_polygons(topology: &Topology) -> bool {
 pub(crate) struct Entry {
     /// Welded corners.
     vertices: [u32; 3],
+    /// The corner of the face that is not one of the triangle's (a quad's fourth corner), or
+    /// the first corner again: with `vertices`, the face's corners unless `large`.
+    extra: u32,
     /// Input face.
     face: u32,
+    /// Whether the face has two or more corners besides the triangle's.
+    large: bool,
 }
 
 impl Entry {
     /// Triangle `t` of `topology`.
     pub(crate) fn of(topology: &Topology, t: u32) -> Self {
+        let vertices = topology.triangles[t as usize];
+        let face = topology.triangle_faces[t as usize];
+        let mut others = topology
+            .face(face as usize)
+            .iter()
+            .copied()
+            .filter(|v| !vertices.contains(v));
+        let extra = others.next().unwrap_or(vertices[0]);
         Self {
-            vertices: topology.triangles[t as usize],
-            face: topology.triangle_faces[t as usize],
+            vertices,
+            extra,
+            face,
+            large: others.any(|v| v != extra),
         }
     }
 
@@ -211,7 +218,12 @@ impl TriangleTree {
     /// intersect ([`decide`]).
     #[inline(always)]
     fn decide(&self, other: &Self, mesh: &PosedMesh<'_>, i: u32, j: u32, out: &mut Vec<[u32; 2]>) {
-        decide(mesh, &self.entries[i as usize], &other.entries[j as usize], out);
+        decide(
+            mesh,
+            &self.entries[i as usize],
+            &other.entries[j as usize],
+            out,
+        );
     }
 }
 
