@@ -33,9 +33,12 @@ use deltamush::topology::Topology;
 use glam::{DVec3, Vec3};
 use rayon::ThreadPool;
 
+/// Welded positions at a time (s).
+type Pose = (f64, Vec<DVec3>);
+
 /// The topology and the welded positions of plain Delta Mush at the chosen pose, then at each
 /// of `DM_BENCH_POSES` (default 9 and 5 s).
-fn posed() -> (Topology, Vec<DVec3>, Vec<(f64, Vec<DVec3>)>) {
+fn posed() -> (Topology, Vec<DVec3>, Vec<Pose>) {
     let file = std::env::var("DM_BENCH_FILE")
         .unwrap_or_else(|_| "MakeHuman_female_game_engine_subdiv1.glb".into());
     let time: f64 = std::env::var("DM_BENCH_TIME")
@@ -91,7 +94,7 @@ fn interleaved(
 
 /// The one-shot functions against the reusable checker (made once from the rest pose) at
 /// each pose: full check, and focused on the faces of the pairs and on one pair in 100.
-fn checker_table(topology: &Topology, poses: &[(f64, Vec<DVec3>)], pools: &[ThreadPool]) {
+fn checker_table(topology: &Topology, poses: &[Pose], pools: &[ThreadPool]) {
     let runs: usize = std::env::var("DM_BENCH_RUNS")
         .ok()
         .and_then(|r| r.parse().ok())

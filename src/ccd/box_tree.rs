@@ -160,8 +160,8 @@ pub struct Marks {
 fn marked_child_pairs(a: u8, b: u8) -> u32 {
     // Bit i of `a` spread to the four bits 4i..4i + 4; bit j of `b` to bits j, j + 4, ...
     let (a, b) = (u32::from(a), u32::from(b));
-    let rows = (a & 1) * 0xF | (a >> 1 & 1) * 0xF0 | (a >> 2 & 1) * 0xF00 | (a >> 3 & 1) * 0xF000;
-    rows | b * 0x1111
+    let rows = (0..WIDTH as u32).fold(0, |m, i| m | (((a >> i) & 1) * (0xF << (WIDTH as u32 * i))));
+    rows | (b * 0x1111)
 }
 
 /// Two nodes on one level to descend together: `a` of the first tree, `b` of the second (or
