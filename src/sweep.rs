@@ -11,6 +11,7 @@
 
 pub mod events;
 pub mod exclusions;
+pub mod groups;
 pub mod pairs;
 pub mod quality;
 pub mod separation;

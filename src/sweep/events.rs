@@ -30,6 +30,7 @@ use rayon::prelude::*;
 
 use crate::ccd::broad::SweptMesh;
 use crate::ccd::narrow::CcdOptions;
+use crate::sweep::groups::independent_groups;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
 use crate::sweep::separation::{
     closest_points, contact_free_time_from, hull_separated, plane_normals, provably_apart,
@@ -115,6 +116,14 @@ const SEPARATION_LEVELS: [f64; 3] = [1.0, 0.25, 0.0625];
 /// in, where the narrow phase is quick to decide; the step also caps the bounds one pair can
 /// go through between two replans at 64.
 const MIN_BOUND_STEP: f64 = 1.0 / 64.0;
+
+/// Independent groups of pairs per thread whose event loops run in parallel: a few, so
+/// that groups of unequal work still share out.
+const GROUPS_PER_THREAD: usize = 4;
+
+/// The groups run in parallel when the largest holds less than this many tenths of the
+/// pairs.
+const SPREAD_LARGEST_TENTHS: usize = 6;
 
 /// Bounds coming up that the event loop plans together, per thread: enough to share out,
 /// few enough that little is planned again when one of them finds an early time of impact.
@@ -207,11 +216,15 @@ struct Queue {
 }
 
 impl Queue {
-    /// A queue holding `initial`.
-    fn new(mut initial: Vec<Entry>) -> Self {
+    /// A queue holding `initial`, sorted on the threads if `parallel`.
+    fn new(mut initial: Vec<Entry>, parallel: bool) -> Self {
         // `Entry`'s order is reversed (the greatest is the earliest), so ascending order
         // puts the earliest last.
-        initial.par_sort_unstable();
+        if parallel {
+            initial.par_sort_unstable();
+        } else {
+            initial.sort_unstable();
+        }
         Self {
             sorted: initial,
             heap: BinaryHeap::new(),
@@ -277,20 +290,73 @@ pub fn sweep_pairs(
     count_starts(&starts, &mut stats);
 
     let clock = Instant::now();
-    let mut state = EventLoop::new(mesh, params, &pairs, &starts);
-    state.run();
-    stats.query_count += state.queries;
-    stats.refine_count = state.refines;
-    stats.recompute_count = state.recomputed;
+    let (stop, events) = run_groups(mesh, params, &pairs, &starts, &mut stats);
     stats.event_ms = elapsed_ms(clock);
-    let stop = state.stop.iter().map(|t| t.min(1.0)).collect();
-    let events = state.events;
     SweepOutcome {
         stop,
         events,
         near_pairs: near_pairs(pairs, &starts, params.min_separation),
         stats,
     }
+}
+
+/// Runs the event loops of the independent groups of the pairs that take part in events
+/// ([`independent_groups`]), in parallel, and merges their stop times and their events
+/// (ordered as one loop over all pairs would have found them). Adds their counts to `stats`.
+fn run_groups(
+    mesh: &SweptMesh<'_>,
+    params: &SweepParams,
+    pairs: &[Pair],
+    starts: &[Start],
+    stats: &mut SweepStats,
+) -> (Vec<f64>, Vec<Collision>) {
+    let active: Vec<bool> = starts
+        .iter()
+        .map(|s| matches!(s, Start::Contact | Start::Live { .. }))
+        .collect();
+    let bins = GROUPS_PER_THREAD * rayon::current_num_threads();
+    let groups = independent_groups(mesh.start.len(), pairs, &active, bins);
+    // Either the groups share the threads, each planning its pairs one by one, or, when one
+    // group holds most of the work, the groups run in turn and each plans in parallel.
+    // (Nesting both would let a thread waiting inside one loop take up another whole loop.)
+    let largest = groups.iter().map(Vec::len).max().unwrap_or(0);
+    let total: usize = groups.iter().map(Vec::len).sum();
+    let spread = largest * 10 < total * SPREAD_LARGEST_TENTHS;
+    let run = |group: &Vec<u32>| {
+        let sub_pairs: Vec<Pair> = group.iter().map(|&i| pairs[i as usize]).collect();
+        let sub_starts: Vec<Start> = group.iter().map(|&i| starts[i as usize]).collect();
+        let mut state = EventLoop::new(mesh, params, sub_pairs, &sub_starts, !spread);
+        state.run();
+        state
+    };
+    let loops: Vec<EventLoop<'_>> = if spread {
+        // One task per group: the split of a range of groups could put the largest together.
+        groups.par_iter().with_max_len(1).map(run).collect()
+    } else {
+        groups.iter().map(run).collect()
+    };
+    let mut stop = vec![1.0f64; mesh.start.len()];
+    let mut events = Vec::new();
+    for (state, group) in loops.iter().zip(&groups) {
+        stats.query_count += state.queries;
+        stats.refine_count += state.refines;
+        stats.recompute_count += state.recomputed;
+        for (out, &t) in stop.iter_mut().zip(&state.stop) {
+            *out = out.min(t);
+        }
+        let order = state.event_pairs.iter().map(|&local| group[local as usize]);
+        events.extend(
+            state
+                .event_times
+                .iter()
+                .copied()
+                .zip(order)
+                .zip(&state.events),
+        );
+    }
+    // One loop takes events earliest first, ties in pair order.
+    events.sort_by(|((t, i), _), ((u, j), _)| t.total_cmp(u).then(i.cmp(j)));
+    (stop, events.into_iter().map(|(_, &c)| c).collect())
 }
 
 /// The pairs whose initial state does not prove them apart at the full separation for any
@@ -435,7 +501,7 @@ fn bounded_state(
 struct EventLoop<'a> {
     mesh: &'a SweptMesh<'a>,
     params: &'a SweepParams,
-    pairs: &'a [Pair],
+    pairs: Vec<Pair>,
     /// Separation of each live pair (NaN for dropped ones).
     separation: Vec<f64>,
     version: Vec<u32>,
@@ -448,6 +514,12 @@ struct EventLoop<'a> {
     /// Global time each vertex froze at (infinity = free).
     stop: Vec<f64>,
     events: Vec<Collision>,
+    /// Whether the loop plans pairs in parallel (else the groups run in parallel).
+    parallel: bool,
+    /// Global time of each event, unrounded.
+    event_times: Vec<f64>,
+    /// The pair of each event.
+    event_pairs: Vec<u32>,
     queries: u64,
     /// Bounds taken again when they came up.
     refines: u64,
@@ -456,12 +528,14 @@ struct EventLoop<'a> {
 }
 
 impl<'a> EventLoop<'a> {
-    /// Sets up the queue from the initial states.
+    /// Sets up the queue from the initial states; `parallel` says whether the loop may use
+    /// the threads.
     fn new(
         mesh: &'a SweptMesh<'a>,
         params: &'a SweepParams,
-        pairs: &'a [Pair],
+        pairs: Vec<Pair>,
         starts: &[Start],
+        parallel: bool,
     ) -> Self {
         let live: Vec<bool> = starts
             .iter()
@@ -496,18 +570,22 @@ impl<'a> EventLoop<'a> {
                 }
             }
         }
+        let count = pairs.len();
         Self {
             mesh,
             params,
+            adjacency: VertexPairs::build(mesh.start.len(), &pairs, &live),
             pairs,
             separation,
-            version: vec![0; pairs.len()],
-            stamp: vec![u32::MAX; pairs.len()],
-            retired: vec![false; pairs.len()],
-            adjacency: VertexPairs::build(mesh.start.len(), pairs, &live),
-            queue: Queue::new(initial),
+            version: vec![0; count],
+            stamp: vec![u32::MAX; count],
+            retired: vec![false; count],
+            queue: Queue::new(initial, parallel),
             stop: vec![f64::INFINITY; mesh.start.len()],
             events: Vec::new(),
+            parallel,
+            event_times: Vec::new(),
+            event_pairs: Vec::new(),
             queries: 0,
             refines: 0,
             recomputed: 0,
@@ -516,7 +594,11 @@ impl<'a> EventLoop<'a> {
 
     /// Pops events until the queue is empty.
     fn run(&mut self) {
-        let batch_size = REFINE_BATCH_PER_THREAD * rayon::current_num_threads();
+        let batch_size = if self.parallel {
+            REFINE_BATCH_PER_THREAD * rayon::current_num_threads()
+        } else {
+            1
+        };
         let mut batch = Vec::with_capacity(batch_size);
         loop {
             let event = self.next_refines(batch_size, &mut batch);
@@ -573,6 +655,8 @@ impl<'a> EventLoop<'a> {
             vertices: pair.vertices,
             time: time as f32,
         });
+        self.event_times.push(time);
+        self.event_pairs.push(entry.pair);
         let mut touched = Vec::new();
         for &v in &newly {
             for &index in self.adjacency.of(v) {
@@ -585,12 +669,18 @@ impl<'a> EventLoop<'a> {
         }
         self.recomputed += touched.len() as u64;
         // The touched pairs are independent of each other: plan them in parallel.
-        let plans: Vec<Plan> = touched
-            .par_iter()
-            .map(|&index| self.replan(index, time))
-            .collect();
+        let plans = self.plan_all(&touched, |&index| self.replan(index, time));
         for (&index, plan) in touched.iter().zip(plans) {
             self.follow(index, plan);
+        }
+    }
+
+    /// `plan` of every item, in parallel if this loop may use the threads.
+    fn plan_all<T: Sync>(&self, items: &[T], plan: impl Fn(&T) -> Plan + Sync + Send) -> Vec<Plan> {
+        if self.parallel {
+            items.par_iter().map(plan).collect()
+        } else {
+            items.iter().map(plan).collect()
         }
     }
 
@@ -653,22 +743,22 @@ impl<'a> EventLoop<'a> {
     /// taken again from there (conservative advancement), and a pair's narrow phase runs
     /// only once they stop gaining ground. The pairs are planned in parallel; since only an
     /// event changes what a plan sees, the plans are those of taking the entries one by one,
-    /// up to the first entry at or after a time of impact found by an earlier one: that
-    /// entry and the rest go back to the queue, to be taken after that event.
+    /// up to the first entry at or after an entry queued by an earlier one (a time of impact,
+    /// or a bound that may lead to one): that entry and the rest go back to the queue, to be
+    /// taken in their turn.
     fn refine_batch(&mut self, batch: &[Entry]) {
-        let plans: Vec<Plan> = batch
-            .par_iter()
-            .map(|entry| self.replan(entry.pair, entry.time.clamp(0.0, 1.0)))
-            .collect();
-        let mut earliest_hit = f64::INFINITY;
+        let plans = self.plan_all(batch, |entry| {
+            self.replan(entry.pair, entry.time.clamp(0.0, 1.0))
+        });
+        let mut earliest_new = f64::INFINITY;
         for (entry, plan) in batch.iter().zip(plans) {
-            if entry.time >= earliest_hit {
+            if entry.time >= earliest_new {
                 self.queue.push(*entry);
                 continue;
             }
             self.refines += 1;
-            if let Plan::Hit(at) = plan {
-                earliest_hit = earliest_hit.min(at);
+            if let Plan::Hit(at) | Plan::Bound(at) = plan {
+                earliest_new = earliest_new.min(at);
             }
             self.follow(entry.pair, plan);
         }
