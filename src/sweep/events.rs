@@ -125,6 +125,9 @@ const GROUPS_PER_THREAD: usize = 4;
 /// pairs.
 const SPREAD_LARGEST_TENTHS: usize = 6;
 
+/// The fewest pairs planned in parallel; fewer are planned on the loop's own thread.
+const MIN_PARALLEL_PLANS: usize = 64;
+
 /// Bounds coming up that the event loop plans together, per thread: enough to share out,
 /// few enough that little is planned again when one of them finds an early time of impact.
 const REFINE_BATCH_PER_THREAD: usize = 8;
@@ -675,9 +678,10 @@ impl<'a> EventLoop<'a> {
         }
     }
 
-    /// `plan` of every item, in parallel if this loop may use the threads.
+    /// `plan` of every item, in parallel if this loop may use the threads and there are
+    /// enough of them to pay for waking the other threads.
     fn plan_all<T: Sync>(&self, items: &[T], plan: impl Fn(&T) -> Plan + Sync + Send) -> Vec<Plan> {
-        if self.parallel {
+        if self.parallel && items.len() >= MIN_PARALLEL_PLANS {
             items.par_iter().map(plan).collect()
         } else {
             items.iter().map(plan).collect()
