@@ -7,6 +7,7 @@ cd "$(dirname "$0")/.."
 assets=../shared/data/assets
 out=${1:-target/bake_table}
 mkdir -p "$out"
+rm -f "$out/wall.txt"
 cargo build --release --quiet
 bin=target/release/deltamush
 for asset in huesitos.glb Fox.glb CesiumMan.glb BCN_Epileptic.glb MakeHuman_female_game_engine.glb \
@@ -35,7 +36,8 @@ for asset, seconds in wall.items():
     new = sum(f["intersections"]["result_new"] for f in frames)
     events = sum(f["events"] for f in frames)
     ms = statistics.median(f["milliseconds"] for f in frames)
-    print(f"| {asset} | {r["animation"].replace("|", "\\|")} | {len(frames)} | {r['rest_intersections']} | {col('skinning')} | "
+    animation = r["animation"].replace("|", "\\|")
+    print(f"| {asset} | {animation} | {len(frames)} | {r['rest_intersections']} | {col('skinning')} | "
           f"{col('mush')} | {col('delta_mush')} | {col('result')} | {new} | {sum(beyond)} "
           f"({sum(1 for b in beyond if b)}) | {events} | {ms:.1f} | {float(seconds):.2f} s |")
 PY

@@ -282,3 +282,67 @@ fn a_pair_touching_in_the_mush_keeps_its_mush_position() {
             .any(|(o, m)| o != m)
     );
 }
+
+#[test]
+fn a_sweep_over_more_pairs_than_the_broad_phase_gives_the_same_result() {
+    use deltamush::ccd::broad::{SweptMesh, triangle_edges};
+    use deltamush::sweep::CollisionKind;
+    use deltamush::sweep::events::{SweepParams, Verdict, sweep, sweep_pairs};
+    use deltamush::sweep::pairs::{Pair, candidate_pairs};
+    use glam::DVec3;
+
+    // Sheet B pushed through sheet A, with a sideways slide so pairs meet at many times.
+    let (rest, indices, count_a) = two_sheets(0.3);
+    let topology = topology_of(&rest, &indices);
+    let start: Vec<DVec3> = rest.iter().map(|p| p.as_dvec3()).collect();
+    let end: Vec<DVec3> = start
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            if i >= count_a {
+                p + DVec3::new(0.05, 0.0, -0.6)
+            } else {
+                p
+            }
+        })
+        .collect();
+    let edges = triangle_edges(&topology.triangles);
+    let mesh = SweptMesh {
+        start: &start,
+        end: &end,
+        triangles: &topology.triangles,
+        edges: &edges,
+    };
+    let params = SweepParams {
+        min_separation: 1e-3,
+        tolerance: 1e-5,
+        max_iterations: 10_000,
+        slack: 1e-12,
+    };
+    let keep = |_: &Pair| Verdict::Keep;
+    let broad = sweep(&mesh, &params, None, &keep);
+    assert!(broad.events.len() > 10, "{} events", broad.events.len());
+
+    // Every vertex of B against every triangle of A and back, plus the broad phase's pairs:
+    // a superset, whose extra pairs the classification must drop without changing anything.
+    let mut pairs = candidate_pairs(&mesh, params.min_separation, None);
+    let extra = pairs.len();
+    for v in count_a as u32..rest.len() as u32 {
+        for t in topology
+            .triangles
+            .iter()
+            .filter(|t| (t[0] as usize) < count_a)
+        {
+            pairs.push(Pair {
+                kind: CollisionKind::VertexFace,
+                vertices: [v, t[0], t[1], t[2]],
+            });
+        }
+    }
+    pairs.sort_by_key(|p| (p.kind == CollisionKind::EdgeEdge, p.vertices));
+    pairs.dedup();
+    assert!(pairs.len() > extra * 2, "{} pairs vs {extra}", pairs.len());
+    let given = sweep_pairs(&mesh, &params, pairs, &keep);
+    assert_eq!(given.stop, broad.stop);
+    assert_eq!(given.events.len(), broad.events.len());
+}
