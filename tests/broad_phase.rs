@@ -384,3 +384,62 @@ fn sorted_candidates_equal_the_general_search_on_a_posed_character() {
     let narrow = sorted_candidates(&pass, margin, Some(&moving)).to_candidates();
     assert_eq!(wide, narrow, "a pair without a moving vertex was kept");
 }
+
+/// A few moving vertices in the focus and large far triangles (none of their corners in the
+/// focus, every corner's box away from the near elements' boxes, some still, some moving)
+/// spanning the near region: the far selection finds them from their corners' cell ranges,
+/// and the pairs equal a brute force's.
+#[test]
+fn large_far_triangles_across_the_focus_are_found() {
+    for seed in 0..6u64 {
+        let (mut start, mut end, mut triangles) = random_motion(seed, 400, 700);
+        let focus: Vec<bool> = (0..start.len()).map(|v| v % 17 == 0).collect();
+        // Only focus vertices move, as in a quality pass; the far triangles decide the rest.
+        for v in 0..start.len() {
+            if !focus[v] {
+                end[v] = start[v];
+            }
+        }
+        let mut rng = Lcg(seed + 100);
+        for k in 0..8u32 {
+            let base = start.len() as u32;
+            // Corners far outside the soup's [0, 10] cube on opposite sides of one axis.
+            let axis = (k % 3) as usize;
+            let mut corner = |sign: f64| {
+                let mut p = rng.point(10.0);
+                p[axis] = 5.0 + sign * 40.0;
+                p
+            };
+            let points = [corner(-1.0), corner(1.0), corner(1.0)];
+            for p in points {
+                start.push(p);
+                end.push(if k % 2 == 0 {
+                    p
+                } else {
+                    p + DVec3::splat(0.25)
+                });
+            }
+            triangles.push([base, base + 1, base + 2]);
+        }
+        let focus: Vec<bool> = (0..start.len())
+            .map(|v| v < focus.len() && focus[v])
+            .collect();
+        let edges = triangle_edges(&triangles);
+        let mesh = SweptMesh {
+            start: &start,
+            end: &end,
+            triangles: &triangles,
+            edges: &edges,
+        };
+        for margin in [0.0, 0.05] {
+            let found = sorted_candidates(&mesh, margin, Some(&focus)).to_candidates();
+            let expected = brute_force_focused(&mesh, margin, &focus);
+            let large = (triangles.len() - 8) as u32;
+            assert!(
+                found.vertex_face.iter().any(|&[_, t]| t >= large),
+                "seed {seed}: no large triangle met"
+            );
+            assert_eq!(found, expected, "seed {seed}, margin {margin}");
+        }
+    }
+}

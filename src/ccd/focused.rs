@@ -12,11 +12,12 @@
 //!
 //! [`focused_candidates`]: crate::ccd::broad::focused_candidates
 
+use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::ccd::box_tree::BoxTree;
 use crate::ccd::broad::{Aabb, Candidates, SweptMesh, shares_vertex};
-use crate::ccd::occupancy::{Cell, Occupancy};
+use crate::ccd::occupancy::Occupancy;
 use crate::ccd::radix::sort_chunks;
 
 /// Flag of a vertex in the focus, or of an element with such a vertex.
@@ -100,37 +101,49 @@ pub fn sorted_candidates(
     }
 }
 
-/// The swept box and flags of every vertex.
-struct VertexBoxes {
-    boxes: Vec<Aabb>,
+/// The flags of every vertex, and its swept box on demand (computed the same way each time,
+/// so every element's box is the same bits wherever it is taken).
+struct VertexBoxes<'m> {
+    start: &'m [DVec3],
+    end: &'m [DVec3],
+    margin: f64,
     flags: Vec<u8>,
 }
 
-impl VertexBoxes {
+impl<'m> VertexBoxes<'m> {
     /// Boxes inflated by `margin`; every vertex is in the focus without one.
-    fn new(mesh: &SweptMesh<'_>, margin: f64, focus: Option<&[bool]>) -> Self {
-        let count = mesh.start.len();
-        let (boxes, flags) = (0..count)
+    fn new(mesh: &SweptMesh<'m>, margin: f64, focus: Option<&[bool]>) -> Self {
+        let flags = (0..mesh.start.len())
             .into_par_iter()
             .map(|v| {
-                let (s, e) = (mesh.start[v], mesh.end[v]);
-                let bounds = Aabb {
-                    min: s.min(e),
-                    max: s.max(e),
-                };
                 let in_focus = focus.is_none_or(|f| f[v]);
-                let flags = (u8::from(in_focus) * FOCUS) | (u8::from(s != e) * MOVES);
-                (bounds.inflated(margin), flags)
+                (u8::from(in_focus) * FOCUS) | (u8::from(mesh.start[v] != mesh.end[v]) * MOVES)
             })
-            .unzip();
-        Self { boxes, flags }
+            .collect();
+        Self {
+            start: mesh.start,
+            end: mesh.end,
+            margin,
+            flags,
+        }
+    }
+
+    /// The swept box of vertex `v`, inflated by the margin.
+    #[inline]
+    fn vertex(&self, v: u32) -> Aabb {
+        let (s, e) = (self.start[v as usize], self.end[v as usize]);
+        Aabb {
+            min: s.min(e),
+            max: s.max(e),
+        }
+        .inflated(self.margin)
     }
 
     /// The box of an element with vertices `ids`.
     #[inline]
     fn of<const K: usize>(&self, ids: [u32; K]) -> Aabb {
         ids.iter()
-            .fold(Aabb::EMPTY, |b, &v| b.union(&self.boxes[v as usize]))
+            .fold(Aabb::EMPTY, |b, &v| b.union(&self.vertex(v)))
     }
 
     /// The flags of an element with vertices `ids`.
@@ -152,7 +165,7 @@ struct Side {
 impl Side {
     /// The elements `ids`, element `i` having the vertices `corners(i)`.
     fn new<const K: usize>(
-        vertices: &VertexBoxes,
+        vertices: &VertexBoxes<'_>,
         ids: Vec<u32>,
         corners: impl Fn(u32) -> [u32; K] + Sync,
     ) -> Self {
@@ -199,16 +212,16 @@ struct NearSets {
 
 impl NearSets {
     /// The near elements of `mesh`.
-    fn new(mesh: &SweptMesh<'_>, vertices: &VertexBoxes) -> Self {
-        let near = |count: usize, flags: &(dyn Fn(u32) -> u8 + Sync)| {
-            flagged_ids(count as u32, |i| flags(i) & FOCUS != 0)
-        };
-        let vertex_ids = near(mesh.start.len(), &|v| vertices.flags([v]));
-        let triangle_ids = near(mesh.triangles.len(), &|t| {
-            vertices.flags(mesh.triangles[t as usize])
+    fn new(mesh: &SweptMesh<'_>, vertices: &VertexBoxes<'_>) -> Self {
+        let near = |flags: u8| flags & FOCUS != 0;
+        let vertex_ids = flagged_ids(mesh.start.len() as u32, |v| {
+            near(vertices.flags[v as usize])
         });
-        let edge_ids = near(mesh.edges.len(), &|e| {
-            vertices.flags(mesh.edges[e as usize])
+        let triangle_ids = flagged_ids(mesh.triangles.len() as u32, |t| {
+            near(vertices.flags(mesh.triangles[t as usize]))
+        });
+        let edge_ids = flagged_ids(mesh.edges.len() as u32, |e| {
+            near(vertices.flags(mesh.edges[e as usize]))
         });
         let ((vertex_side, triangle_side), edge_side) = rayon::join(
             || {
@@ -239,22 +252,24 @@ impl FarSets {
     /// The far elements of `mesh` against `near` (none when every vertex is in the focus).
     fn new(
         mesh: &SweptMesh<'_>,
-        vertices: &VertexBoxes,
+        vertices: &VertexBoxes<'_>,
         near: &NearSets,
         everywhere: bool,
     ) -> Self {
-        let grids = (!everywhere).then(|| FarGrids::new(vertices, near));
-        let far = |count: usize, pick: &(dyn Fn(&FarGrids, u32) -> bool + Sync)| match &grids {
-            Some(grids) => flagged_ids(count as u32, |i| pick(grids, i)),
-            None => Vec::new(),
+        let (vertex_ids, triangle_ids, edge_ids) = if everywhere {
+            (Vec::new(), Vec::new(), Vec::new())
+        } else {
+            let g = FarGrids::new(vertices, near);
+            (
+                flagged_ids(mesh.start.len() as u32, |v| g.far(&g.near_triangles, [v])),
+                flagged_ids(mesh.triangles.len() as u32, |t| {
+                    g.far(&g.near_vertices, mesh.triangles[t as usize])
+                }),
+                flagged_ids(mesh.edges.len() as u32, |e| {
+                    g.far(&g.near_edges, mesh.edges[e as usize])
+                }),
+            )
         };
-        let vertex_ids = far(mesh.start.len(), &|g, v| g.far(&g.near_triangles, [v]));
-        let triangle_ids = far(mesh.triangles.len(), &|g, t| {
-            g.far(&g.near_vertices, mesh.triangles[t as usize])
-        });
-        let edge_ids = far(mesh.edges.len(), &|g, e| {
-            g.far(&g.near_edges, mesh.edges[e as usize])
-        });
         let ((vertex_side, triangle_side), edge_side) = rayon::join(
             || {
                 rayon::join(
@@ -272,54 +287,74 @@ impl FarSets {
     }
 }
 
-/// Occupancy grids of the near elements of each kind, on one frame, and the cell range of
-/// every vertex box on it.
-struct FarGrids<'a> {
-    vertices: &'a VertexBoxes,
+/// Lanes of a vertex's [`FarGrids`] word: the cells of its box's corners, then its flags.
+const LO: usize = 0;
+/// First lane of the upper corner's cell, stored as `!cell` (so that one lane-wise minimum
+/// over an element's vertices gives the minimum lower and the maximum upper cell).
+const HI: usize = 3;
+/// Lane of the flags.
+const FLAGS: usize = 7;
+
+/// Occupancy grids of the near elements of each kind, on one frame, and for every vertex its
+/// box's cell range on it and its flags, packed in one word.
+struct FarGrids {
     near_vertices: Occupancy,
     near_triangles: Occupancy,
     near_edges: Occupancy,
-    cells: Vec<[Cell; 2]>,
+    words: Vec<[u8; 8]>,
 }
 
-impl<'a> FarGrids<'a> {
+impl FarGrids {
     /// The grids of `near`.
-    fn new(vertices: &'a VertexBoxes, near: &NearSets) -> Self {
+    fn new(vertices: &VertexBoxes<'_>, near: &NearSets) -> Self {
         let bounds = [&near.vertices, &near.triangles, &near.edges]
             .iter()
             .flat_map(|side| side.boxes())
             .fold(Aabb::EMPTY, |u, b| u.union(b));
         let grid = |side: &Side| Occupancy::over(bounds, side.boxes());
-        let near_vertices = grid(&near.vertices);
-        let cells = vertices
-            .boxes
-            .par_iter()
-            .map(|b| [near_vertices.cell_of(b.min), near_vertices.cell_of(b.max)])
+        let ((near_vertices, near_triangles), near_edges) = rayon::join(
+            || rayon::join(|| grid(&near.vertices), || grid(&near.triangles)),
+            || grid(&near.edges),
+        );
+        let words = (0..vertices.flags.len() as u32)
+            .into_par_iter()
+            .map(|v| {
+                let b = vertices.vertex(v);
+                let (lo, hi) = (near_vertices.cell_of(b.min), near_vertices.cell_of(b.max));
+                let mut word = [0u8; 8];
+                word[LO..LO + 3].copy_from_slice(&lo);
+                word[HI..HI + 3].copy_from_slice(&hi.map(|c| !c));
+                word[6] = u8::MAX;
+                word[FLAGS] = vertices.flags[v as usize];
+                word
+            })
             .collect();
         Self {
-            vertices,
             near_vertices,
-            near_triangles: grid(&near.triangles),
-            near_edges: grid(&near.edges),
-            cells,
+            near_triangles,
+            near_edges,
+            words,
         }
     }
 
-    /// Whether the element with vertices `ids`, none in the focus, may meet a box of `grid`
-    /// (one of this frame's). Its box's cell range is that of its vertices' boxes.
+    /// Whether the element with vertices `ids` has no vertex in the focus and may meet a box
+    /// of `grid` (one of this frame's). Its box's cell range is that of its vertices' boxes.
     #[inline]
     fn far<const K: usize>(&self, grid: &Occupancy, ids: [u32; K]) -> bool {
-        if self.vertices.flags(ids) & FOCUS != 0 {
+        let mut word = self.words[ids[0] as usize];
+        let mut flags = word[FLAGS];
+        for &v in &ids[1..] {
+            let other = self.words[v as usize];
+            for k in 0..8 {
+                word[k] = word[k].min(other[k]);
+            }
+            flags |= other[FLAGS];
+        }
+        if flags & FOCUS != 0 {
             return false;
         }
-        let [mut lo, mut hi] = self.cells[ids[0] as usize];
-        for &v in &ids[1..] {
-            let [l, h] = self.cells[v as usize];
-            for k in 0..3 {
-                lo[k] = lo[k].min(l[k]);
-                hi[k] = hi[k].max(h[k]);
-            }
-        }
+        let lo = [word[LO], word[LO + 1], word[LO + 2]];
+        let hi = [!word[HI], !word[HI + 1], !word[HI + 2]];
         grid.may_overlap_cells(lo, hi)
     }
 }

@@ -51,8 +51,8 @@ impl Occupancy {
             .map(|b| (grid.cell_of(b.min), grid.cell_of(b.max)))
             .collect();
         for (lo, hi) in ranges {
-            any_cell(lo, hi, |c| {
-                grid.bits[c / 64] |= 1 << (c % 64);
+            any_row(lo, hi, |row, mask| {
+                grid.bits[row] |= mask;
                 false
             });
         }
@@ -98,13 +98,37 @@ impl Occupancy {
     /// Whether a box whose corners lie in the cells `lo` and `hi` may overlap one of the boxes.
     #[inline]
     pub fn may_overlap_cells(&self, lo: Cell, hi: Cell) -> bool {
-        any_cell(lo, hi, |c| self.bits[c / 64] & (1 << (c % 64)) != 0)
+        any_row(lo, hi, |row, mask| self.bits[row] & mask != 0)
     }
+}
+
+/// Whether `f` holds for one of the grid rows (runs of cells along x, one word of bits each)
+/// crossed by the cells from `lo` to `hi`, clamped to the grid (none when the range misses
+/// it), given the row's index and the mask of the range's cells in it, stopping at the
+/// first. The same cells as `any_cell` (kept for the tests), a row at a time.
+#[inline(always)]
+fn any_row(lo: Cell, hi: Cell, mut f: impl FnMut(usize, u64) -> bool) -> bool {
+    const _: () = assert!(CELLS == 64, "a row of cells is one word");
+    if (0..3).any(|k| hi[k] == 0 || lo[k] as usize == CELLS + 1 || lo[k] > hi[k]) {
+        return false;
+    }
+    let inside = |c: u8| (c.clamp(1, CELLS as u8) - 1) as usize;
+    let (lo, hi) = (lo.map(inside), hi.map(inside));
+    // Bits lo[0]..=hi[0] of a row.
+    let mask = (u64::MAX >> (63 - hi[0])) & (u64::MAX << lo[0]);
+    for z in lo[2]..=hi[2] {
+        for y in lo[1]..=hi[1] {
+            if f(z * CELLS + y, mask) {
+                return true;
+            }
+        }
+    }
+    false
 }
 
 /// Whether `f` holds for one of the grid cells (flat indices) from `lo` to `hi`, clamped to
 /// the grid (none when the range misses it), stopping at the first.
-#[inline(always)]
+#[cfg(test)]
 fn any_cell(lo: Cell, hi: Cell, mut f: impl FnMut(usize) -> bool) -> bool {
     if (0..3).any(|k| hi[k] == 0 || lo[k] as usize == CELLS + 1 || lo[k] > hi[k]) {
         return false;
@@ -132,6 +156,33 @@ mod tests {
         Aabb {
             min: at,
             max: at + DVec3::splat(size),
+        }
+    }
+
+    #[test]
+    fn rows_hold_the_same_cells_as_single_cells() {
+        let mut s = 11u64;
+        let mut cell = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 33) % (CELLS as u64 + 2)) as u8
+        };
+        for _ in 0..2_000 {
+            let lo = [cell(), cell(), cell()];
+            let hi = [cell(), cell(), cell()];
+            let mut single = vec![0u64; CELLS * CELLS];
+            let some = any_cell(lo, hi, |c| {
+                single[c / 64] |= 1 << (c % 64);
+                false
+            });
+            let mut rows = vec![0u64; CELLS * CELLS];
+            let any = any_row(lo, hi, |row, mask| {
+                rows[row] |= mask;
+                false
+            });
+            assert!(!some && !any);
+            assert_eq!(single, rows, "{lo:?} {hi:?}");
         }
     }
 
