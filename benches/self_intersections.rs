@@ -12,6 +12,9 @@
 //! same process, at the poses t = 9 s and t = 5 s (`DM_BENCH_POSES` to change): medians of
 //! `DM_BENCH_RUNS` runs and their ratio, full and focused checks, 1 and 2 threads.
 //!
+//! Then the checker without its neighbour masks against the checker with them, interleaved
+//! in the same way, and the time to make the checker.
+//!
 //! `cargo bench --bench self_intersections` (`DM_BENCH_FILE=... DM_BENCH_TIME=7` to change;
 //! `-- none` skips the Criterion part).
 
@@ -131,6 +134,55 @@ fn checker_table(topology: &Topology, poses: &[Pose], pools: &[ThreadPool]) {
     }
 }
 
+/// The checker without its neighbour masks (old: every box-overlap candidate tested for a
+/// shared vertex) against the checker with them (new), interleaved at each pose; and the
+/// time to make the checker.
+fn mask_table(topology: &Topology, poses: &[Pose], pools: &[ThreadPool]) {
+    let runs: usize = std::env::var("DM_BENCH_RUNS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(9);
+    for pool in pools {
+        let times = (0..runs.min(5)).map(|_| {
+            let clock = Instant::now();
+            black_box(pool.install(|| SelfIntersectionChecker::new(topology)));
+            ms(clock)
+        });
+        println!(
+            "making the checker (layout and neighbour masks), {} threads: {:.2} ms",
+            pool.current_num_threads(),
+            median(times.collect())
+        );
+    }
+    let mut plain = SelfIntersectionChecker::new(topology).without_neighbour_masks();
+    let mut masked = SelfIntersectionChecker::new(topology);
+    println!(
+        "checker without (old) against with (new) neighbour masks, interleaved; medians of {runs} runs, ms"
+    );
+    println!("| check | threads | pairs | old | new | new / old |");
+    println!("|---|---|---|---|---|---|");
+    for (time, points) in poses {
+        let pairs = intersecting_face_pairs(topology, points);
+        let focus = focus_around(topology, &pairs);
+        for pool in pools {
+            interleaved(
+                &format!("t = {time} full"),
+                runs,
+                pool,
+                || plain.intersecting_pairs(topology, points),
+                || masked.intersecting_pairs(topology, points),
+            );
+            interleaved(
+                &format!("t = {time} near"),
+                runs,
+                pool,
+                || plain.intersecting_pairs_near(topology, points, &focus),
+                || masked.intersecting_pairs_near(topology, points, &focus),
+            );
+        }
+    }
+}
+
 /// The vertices of the faces of `pairs` and their neighbours (a focus like the resolver's).
 fn focus_around(topology: &Topology, pairs: &[[u32; 2]]) -> Vec<bool> {
     let mut focus = vec![false; topology.vertex_count()];
@@ -244,6 +296,7 @@ fn self_intersections(c: &mut Criterion) {
         })
         .into();
     checker_table(&topology, &poses, &pools);
+    mask_table(&topology, &poses, &pools);
     println!(
         "{} welded vertices, {} triangles; phase medians of {runs} runs, ms",
         points.len(),

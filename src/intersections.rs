@@ -3,6 +3,8 @@
 //!
 //! - [`checker`]: the same check of one mesh at many poses, the hierarchy's layout made once.
 //! - [`exact`]: the exact triangle-triangle test (Shewchuk's adaptive predicates).
+//! - `neighbour_masks`: per pair of leaves of a fixed layout, the triangle pairs of faces
+//!   sharing a welded vertex, for the checker to skip.
 //! - [`filter`]: the same answer, with the clear cases decided in floating point under a
 //!   rigorous error bound.
 //! - [`triangle_tree`]: triangles in a Morton-ordered box hierarchy
@@ -15,6 +17,7 @@
 pub mod checker;
 pub mod exact;
 pub mod filter;
+mod neighbour_masks;
 pub mod triangle_tree;
 
 use glam::{DVec3, Vec3};

@@ -2,7 +2,8 @@
 //! pair with the exact predicates on random and degenerate meshes (lattice points: coplanar,
 //! touching, duplicated points; tiny, huge and offset coordinates; near-flat triangles; quads),
 //! and the old implementation on real characters at posed frames; the reusable checker
-//! (layout made once from the rest pose, refitted to each pose checked) against both.
+//! (layout made once from the rest pose, refitted to each pose checked, with and without
+//! its neighbour masks) against both.
 
 mod character_rig;
 mod intersection_reference;
@@ -107,6 +108,10 @@ fn assert_equals_brute_force(topology: &Topology, points: &[DVec3], label: &str)
         let found = checker.intersecting_pairs(topology, points);
         assert_same_pairs(&found, &expected, &format!("{label}: checker {round}"));
     }
+    // Without the neighbour masks: every candidate tested for a shared vertex.
+    let mut plain = SelfIntersectionChecker::new(topology).without_neighbour_masks();
+    let found = plain.intersecting_pairs(topology, points);
+    assert_same_pairs(&found, &expected, &format!("{label}: plain checker"));
     for modulus in [5, 23] {
         let focus: Vec<bool> = (0..points.len()).map(|v| v % modulus == 0).collect();
         let near = reference::brute_force_near(topology, points, &focus);
@@ -114,6 +119,12 @@ fn assert_equals_brute_force(topology: &Topology, points: &[DVec3], label: &str)
         assert_same_pairs(&found, &near, &format!("{label}: near {modulus}"));
         let found = checker.intersecting_pairs_near(topology, points, &focus);
         assert_same_pairs(&found, &near, &format!("{label}: checker near {modulus}"));
+        let found = plain.intersecting_pairs_near(topology, points, &focus);
+        assert_same_pairs(
+            &found,
+            &near,
+            &format!("{label}: plain checker near {modulus}"),
+        );
     }
     let nothing = vec![false; points.len()];
     assert!(

@@ -155,6 +155,19 @@ pub struct Marks {
     above_root: u8,
 }
 
+impl Marks {
+    /// The child pairs (bits `4i + j`) of nodes `a` and `b` of `level` with child `i` of `a`
+    /// or child `j` of `b` marked.
+    #[inline(always)]
+    fn child_pairs(&self, level: u32, a: u32, b: u32) -> u32 {
+        let mark = |node: u32| match self.levels.get(level as usize) {
+            Some(nodes) => nodes[node as usize],
+            None => self.above_root,
+        };
+        marked_child_pairs(mark(a), mark(b))
+    }
+}
+
 /// The child pairs (bits `4i + j`) with child `i` marked in `a` or child `j` marked in `b`.
 #[inline(always)]
 fn marked_child_pairs(a: u8, b: u8) -> u32 {
@@ -261,6 +274,32 @@ impl BoxTree {
         self.overlaps(self, true, &|_, _, _| u32::MAX, new, visit)
     }
 
+    /// The pairs of [`BoxTree::self_overlaps`] (with at least one item marked in `marks`, if
+    /// given, as [`BoxTree::marked_self_overlaps`]) that `wanted` lets through:
+    /// `wanted(level, a, b)`, for nodes `a ≤ b` of `level` (0: the leaves) whose boxes
+    /// overlap, gives the child pairs that may be descended, as bits `4i + j` (child `i` of
+    /// `a`, at index `4a + i` of the level below or, on the leaves, the item at position
+    /// `4a + i`; child `j` of `b`). It is called only for node pairs with some overlapping
+    /// child pair, so it may cost more than a box test: a table made once for a fixed layout
+    /// (of the pairs never wanted) skips those pairs before any per-pair work.
+    pub fn self_overlaps_except<A: Send>(
+        &self,
+        marks: Option<&Marks>,
+        wanted: impl Fn(u32, u32, u32) -> u32 + Sync,
+        new: impl Fn() -> A + Sync + Send,
+        visit: impl Fn(&mut A, u32, u32) + Sync + Send,
+    ) -> Vec<A> {
+        let allowed = |level: u32, a: u32, b: u32| {
+            let marked = marks.map_or(u32::MAX, |marks| marks.child_pairs(level, a, b));
+            if marked != 0 {
+                marked & wanted(level, a, b)
+            } else {
+                0
+            }
+        };
+        self.overlaps(self, true, &allowed, new, visit)
+    }
+
     /// The pairs of [`BoxTree::self_overlaps`] with at least one item marked in `marks` (made
     /// by [`BoxTree::marks`] on this tree); subtrees without a marked item are only descended
     /// against marked ones.
@@ -270,13 +309,7 @@ impl BoxTree {
         new: impl Fn() -> A + Sync + Send,
         visit: impl Fn(&mut A, u32, u32) + Sync + Send,
     ) -> Vec<A> {
-        let allowed = |level: u32, a: u32, b: u32| {
-            let mark = |node: u32| match marks.levels.get(level as usize) {
-                Some(nodes) => nodes[node as usize],
-                None => marks.above_root,
-            };
-            marked_child_pairs(mark(a), mark(b))
-        };
+        let allowed = |level: u32, a: u32, b: u32| marks.child_pairs(level, a, b);
         self.overlaps(self, true, &allowed, new, visit)
     }
 
@@ -436,6 +469,9 @@ impl<F: Fn(u32, u32, u32) -> u32> Walk<'_, F> {
             self.b.node(pair.level, pair.b),
         );
         let mut mask = (0..WIDTH).fold(0, |m, i| m | nb.overlapping(&na.child(i)) << (WIDTH * i));
+        if mask == 0 {
+            return;
+        }
         mask &= (self.allowed)(pair.level, pair.a, pair.b);
         if self.same && pair.a == pair.b {
             mask &= if pair.level == 0 {

@@ -3,14 +3,17 @@
 //! check only refits its boxes to the new positions and traverses it. A deformed character
 //! stays spatially coherent, so the reference order stays good; the answer does not depend on
 //! the order at all (the traversal reports every pair of overlapping boxes, whatever the
-//! layout).
+//! layout). The layout and the topology being fixed, the triangle pairs of faces sharing a
+//! welded vertex (most box-overlap candidates, and always skipped) are found once per pair
+//! of leaves ([`NeighbourMasks`]), and the traversal drops them with one mask.
 
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::neighbour_masks::NeighbourMasks;
 use super::sorted_unique;
 use super::triangle_tree::{Entry, PosedMesh, TriangleTree, decide};
-use crate::ccd::box_tree::{Box32, BoxTree};
+use crate::ccd::box_tree::{Box32, BoxTree, Marks};
 use crate::ccd::broad::Aabb;
 use crate::topology::Topology;
 
@@ -28,6 +31,9 @@ pub struct SelfIntersectionChecker {
     entries: Vec<Entry>,
     /// Storage for the point boxes, reused by every check.
     point_boxes: Vec<Box32>,
+    /// The neighbouring triangle pairs of every pair of leaves (none: each candidate pair is
+    /// tested instead).
+    neighbours: Option<NeighbourMasks>,
 }
 
 impl SelfIntersectionChecker {
@@ -46,11 +52,22 @@ impl SelfIntersectionChecker {
         let mesh = PosedMesh::new(topology, points);
         let all: Vec<u32> = (0..topology.triangles.len() as u32).collect();
         let (tree, entries) = TriangleTree::build(&mesh, &all).into_parts();
+        let neighbours = NeighbourMasks::new(topology, tree.order());
         Self {
             tree,
             entries,
             point_boxes: mesh.into_point_boxes(),
+            neighbours: Some(neighbours),
         }
+    }
+
+    /// This checker without the table of neighbouring triangle pairs per pair of leaves made
+    /// at construction: less memory, and the same answers, each box-overlap candidate then
+    /// being tested for a shared vertex as the one-shot check does (slower on a mesh whose
+    /// candidates are mostly neighbours; kept to compare against).
+    pub fn without_neighbour_masks(mut self) -> Self {
+        self.neighbours = None;
+        self
     }
 
     /// The intersecting face pairs of the topology at `points` (one per welded vertex):
@@ -61,16 +78,9 @@ impl SelfIntersectionChecker {
     /// `points` does not hold one point per welded vertex.
     pub fn intersecting_pairs(&mut self, topology: &Topology, points: &[DVec3]) -> Vec<[u32; 2]> {
         let mesh = self.refit(topology, points);
-        let found = self.tree.self_overlaps(Vec::new, |out, i, j| {
-            decide(
-                &mesh,
-                &self.entries[i as usize],
-                &self.entries[j as usize],
-                out,
-            );
-        });
+        let found = self.traverse(&mesh, None);
         self.point_boxes = mesh.into_point_boxes();
-        sorted_unique(found.concat())
+        sorted_unique(found)
     }
 
     /// The pairs of [`SelfIntersectionChecker::intersecting_pairs`] that involve a triangle
@@ -93,18 +103,35 @@ impl SelfIntersectionChecker {
         );
         let mesh = self.refit(topology, points);
         let marks = self.tree.marks(|k| self.entries[k].touches(focus));
-        let found = self
-            .tree
-            .marked_self_overlaps(&marks, Vec::new, |out, i, j| {
-                decide(
-                    &mesh,
-                    &self.entries[i as usize],
-                    &self.entries[j as usize],
-                    out,
-                );
-            });
+        let found = self.traverse(&mesh, Some(&marks));
         self.point_boxes = mesh.into_point_boxes();
-        sorted_unique(found.concat())
+        sorted_unique(found)
+    }
+
+    /// The intersecting face pairs (unsorted, maybe repeated) of the refitted hierarchy, with
+    /// a marked triangle if `marks` is given. Pairs in the neighbour masks are dropped by the
+    /// traversal; the rest are decided as by the one-shot check (shared vertex, then
+    /// geometry), so a mask can only save work, never change an answer.
+    fn traverse(&self, mesh: &PosedMesh<'_>, marks: Option<&Marks>) -> Vec<[u32; 2]> {
+        let decide_pair = |out: &mut Vec<[u32; 2]>, i: u32, j: u32| {
+            decide(
+                mesh,
+                &self.entries[i as usize],
+                &self.entries[j as usize],
+                out,
+            );
+        };
+        let found = match (&self.neighbours, marks) {
+            (Some(neighbours), _) => self.tree.self_overlaps_except(
+                marks,
+                |level, a, b| neighbours.wanted(level, a, b),
+                Vec::new,
+                decide_pair,
+            ),
+            (None, Some(marks)) => self.tree.marked_self_overlaps(marks, Vec::new, decide_pair),
+            (None, None) => self.tree.self_overlaps(Vec::new, decide_pair),
+        };
+        found.concat()
     }
 
     /// The mesh at `points`, with the hierarchy's boxes refitted to it (the point boxes are

@@ -1,0 +1,307 @@
+//! Per pair of leaves of a fixed triangle layout, which of their triangle pairs belong to
+//! faces sharing a welded vertex (the pairs the check always skips). Made once from the
+//! topology and the leaf order, so the traversal drops those pairs with one mask instead of
+//! deciding each: on a character most box-overlap candidates are such neighbours.
+
+use rayon::prelude::*;
+
+use crate::ccd::box_tree::WIDTH;
+use crate::topology::Topology;
+
+/// Leaves per parallel task when the masks are made.
+const LEAVES_PER_TASK: usize = 256;
+
+/// Item pairs `(i, j)` with `j > i` (bits `4i + j`): the pairs a leaf against itself reports.
+const ABOVE_DIAGONAL: u32 = 0b0000_1000_1100_1110;
+
+/// For each leaf `a`, the leaves `b ≥ a` holding a triangle of a face that shares a welded
+/// vertex with the face of one of `a`'s triangles, each with the mask of those triangle pairs
+/// (bit `4i + j`: triangle `i` of `a`, `j` of `b`); and one level up, for each node `A`
+/// over leaves, the nodes `B ≥ A` with a pair of leaves (child `i` of `A`, `j` of `B`) whose
+/// every triangle pair is such (bit `4i + j`), so the traversal does not even test their
+/// boxes.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct NeighbourMasks {
+    /// Per leaf, the neighbouring leaves and the related triangle pairs with each.
+    leaves: Table,
+    /// Per node over leaves, the nodes with a pair of leaves all of whose triangle pairs are
+    /// related.
+    nodes: Table,
+}
+
+/// Per node `a` of a level, some nodes `b ≥ a` of the same level, each with a mask of child
+/// pairs (bit `4i + j`), stored as a sparse matrix by rows.
+#[derive(Clone, Debug, Default)]
+struct Table {
+    /// Row `a` is `columns[offsets[a]..offsets[a + 1]]`, in increasing order.
+    offsets: Vec<u32>,
+    /// The nodes `b`.
+    columns: Vec<u32>,
+    /// The mask of each.
+    masks: Vec<u16>,
+}
+
+impl Table {
+    /// The table of `rows`, each sorted by node.
+    fn of_rows(rows: Vec<Vec<(u32, u16)>>) -> Self {
+        let mut offsets = Vec::with_capacity(rows.len() + 1);
+        offsets.push(0);
+        let mut total = 0;
+        for row in &rows {
+            total += row.len() as u32;
+            offsets.push(total);
+        }
+        let (columns, masks) = rows.into_iter().flatten().unzip();
+        Self {
+            offsets,
+            columns,
+            masks,
+        }
+    }
+
+    /// The mask of nodes `a` and `b` (0 if `b` is not in `a`'s row).
+    #[inline(always)]
+    fn get(&self, a: u32, b: u32) -> u32 {
+        let (start, end) = (
+            self.offsets[a as usize] as usize,
+            self.offsets[a as usize + 1] as usize,
+        );
+        let row = &self.columns[start..end];
+        match row.iter().position(|&node| node == b) {
+            Some(n) => u32::from(self.masks[start + n]),
+            None => 0,
+        }
+    }
+
+    /// The entries of row `a`.
+    fn row(&self, a: usize) -> impl Iterator<Item = (u32, u16)> + '_ {
+        let range = self.offsets[a] as usize..self.offsets[a + 1] as usize;
+        self.columns[range.clone()]
+            .iter()
+            .copied()
+            .zip(self.masks[range].iter().copied())
+    }
+}
+
+/// Sorts `entries` by node and merges the masks of each node.
+fn merged(mut entries: Vec<(u32, u16)>) -> Vec<(u32, u16)> {
+    entries.sort_unstable_by_key(|&(b, _)| b);
+    entries.dedup_by(|next, kept| {
+        let same = next.0 == kept.0;
+        if same {
+            kept.1 |= next.1;
+        }
+        same
+    });
+    entries
+}
+
+impl NeighbourMasks {
+    /// The masks of `topology`'s triangles laid out in leaf order `order` (leaf position `k`
+    /// holds triangle `order[k]`, leaf `k / 4` lane `k % 4`).
+    pub(crate) fn new(topology: &Topology, order: &[u32]) -> Self {
+        let faces = topology.face_count();
+        let vertex_faces = csr(
+            topology.vertex_count(),
+            (0..faces as u32).flat_map(|f| topology.face(f as usize).iter().map(move |&v| (v, f))),
+        );
+        let face_positions = csr(
+            faces,
+            order
+                .iter()
+                .enumerate()
+                .map(|(k, &t)| (topology.triangle_faces[t as usize], k as u32)),
+        );
+        let leaf_count = order.len().div_ceil(WIDTH);
+        let per_leaf: Vec<Vec<(u32, u16)>> = (0..leaf_count)
+            .into_par_iter()
+            .with_min_len(LEAVES_PER_TASK)
+            .map(|a| {
+                let mut found: Vec<(u32, u16)> = Vec::new();
+                let items = a * WIDTH..(a * WIDTH + WIDTH).min(order.len());
+                for (i, k) in items.enumerate() {
+                    let face = topology.triangle_faces[order[k] as usize];
+                    for &v in topology.face(face as usize) {
+                        for &g in vertex_faces.row(v as usize) {
+                            for &position in face_positions.row(g as usize) {
+                                let (b, j) = (position as usize / WIDTH, position as usize % WIDTH);
+                                if b >= a {
+                                    found.push((b as u32, 1 << (WIDTH * i + j)));
+                                }
+                            }
+                        }
+                    }
+                }
+                merged(found)
+            })
+            .collect();
+        let leaves = Table::of_rows(per_leaf);
+        // The item pairs a leaf pair can report: both present, and above the diagonal on a
+        // leaf against itself.
+        let present = |leaf: u32| {
+            let count = order.len().saturating_sub(leaf as usize * WIDTH).min(WIDTH);
+            (1u32 << count) - 1
+        };
+        let reported = |a: u32, b: u32| {
+            let rows = (0..WIDTH).fold(0, |m, i| {
+                m | (((present(a) >> i) & 1) * (0xF << (WIDTH * i)))
+            });
+            let pairs = rows & (present(b) * 0x1111);
+            if a == b {
+                pairs & ABOVE_DIAGONAL
+            } else {
+                pairs
+            }
+        };
+        let node_count = leaf_count.div_ceil(WIDTH);
+        let per_node: Vec<Vec<(u32, u16)>> = (0..node_count)
+            .into_par_iter()
+            .with_min_len(LEAVES_PER_TASK / WIDTH)
+            .map(|node| {
+                let children = node * WIDTH..(node * WIDTH + WIDTH).min(leaf_count);
+                let found = children
+                    .flat_map(|a| {
+                        let leaves = &leaves;
+                        leaves.row(a).filter_map(move |(b, mask)| {
+                            let wanted = reported(a as u32, b) & !u32::from(mask);
+                            let bit = WIDTH * (a % WIDTH) + b as usize % WIDTH;
+                            (wanted == 0).then_some((b / WIDTH as u32, 1u16 << bit))
+                        })
+                    })
+                    .collect();
+                merged(found)
+            })
+            .collect();
+        Self {
+            leaves,
+            nodes: Table::of_rows(per_node),
+        }
+    }
+
+    /// The child pairs of nodes `a ≤ b` of `level` (bits `4i + j`) that may hold a pair of
+    /// triangles whose faces share no welded vertex: the pairs the check must descend.
+    #[inline(always)]
+    pub(crate) fn wanted(&self, level: u32, a: u32, b: u32) -> u32 {
+        match level {
+            0 => !self.leaves.get(a, b),
+            1 => !self.nodes.get(a, b),
+            _ => u32::MAX,
+        }
+    }
+}
+
+/// A compressed sparse row table: row `r` holds the values paired with `r`, in input order.
+struct Csr {
+    offsets: Vec<u32>,
+    values: Vec<u32>,
+}
+
+impl Csr {
+    /// The values of row `r`.
+    fn row(&self, r: usize) -> &[u32] {
+        &self.values[self.offsets[r] as usize..self.offsets[r + 1] as usize]
+    }
+}
+
+/// The table of `rows` rows holding `entries` (row, value).
+fn csr(rows: usize, entries: impl Iterator<Item = (u32, u32)> + Clone) -> Csr {
+    let mut offsets = vec![0u32; rows + 1];
+    for (r, _) in entries.clone() {
+        offsets[r as usize + 1] += 1;
+    }
+    for r in 0..rows {
+        offsets[r + 1] += offsets[r];
+    }
+    let mut next = offsets.clone();
+    let mut values = vec![0; offsets[rows] as usize];
+    for (r, value) in entries {
+        values[next[r as usize] as usize] = value;
+        next[r as usize] += 1;
+    }
+    Csr { offsets, values }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::topology::FaceList;
+    use glam::Vec3;
+
+    /// Faces of 3 to 6 corners over nearby vertices (so many share one), in general position.
+    fn topology(seed: u64, vertices: usize, faces: usize) -> Topology {
+        let mut s = seed;
+        let mut next = |n: usize| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 33) % n as u64) as u32
+        };
+        let (mut sizes, mut indices) = (Vec::new(), Vec::new());
+        for _ in 0..faces {
+            let size = 3 + next(4);
+            let mut v = next(vertices);
+            for _ in 0..size {
+                indices.push(v);
+                v = (v + 1 + next(5)) % vertices as u32;
+            }
+            sizes.push(size);
+        }
+        let positions: Vec<Vec3> = (0..vertices)
+            .map(|_| Vec3::new(next(1000) as f32, next(1000) as f32, next(1000) as f32))
+            .collect();
+        let faces = FaceList {
+            sizes: Some(&sizes),
+            indices: &indices,
+        };
+        Topology::build(&positions, faces, -1.0).expect("topology")
+    }
+
+    #[test]
+    fn masks_are_exactly_the_pairs_of_faces_sharing_a_vertex() {
+        for (seed, vertices, faces) in [(1, 40, 30), (2, 200, 150), (3, 9, 20), (4, 500, 37)] {
+            let topology = topology(seed, vertices, faces);
+            let count = topology.triangles.len();
+            // Some scrambled leaf order.
+            let mut order: Vec<u32> = (0..count as u32).collect();
+            order.sort_by_key(|&t| (t.wrapping_mul(2654435761) >> 7) % 1013);
+            let masks = NeighbourMasks::new(&topology, &order);
+            let related = |k: usize, l: usize| {
+                let [f, g] = [k, l].map(|p| topology.triangle_faces[order[p] as usize] as usize);
+                let shared = topology
+                    .face(f)
+                    .iter()
+                    .any(|v| topology.face(g).contains(v));
+                f == g || shared
+            };
+            let leaves = count.div_ceil(WIDTH) as u32;
+            for a in 0..leaves {
+                for b in a..leaves {
+                    let mut expected = 0u32;
+                    for i in 0..WIDTH {
+                        for j in 0..WIDTH {
+                            let (k, l) = (a as usize * WIDTH + i, b as usize * WIDTH + j);
+                            if k < count && l < count && related(k, l) {
+                                expected |= 1 << (WIDTH * i + j);
+                            }
+                        }
+                    }
+                    assert_eq!(!masks.wanted(0, a, b), expected, "seed {seed}: {a}, {b}");
+                }
+            }
+            // A pair of leaves skipped from above has every reported pair related.
+            for big_a in 0..leaves.div_ceil(WIDTH as u32) {
+                for big_b in big_a..leaves.div_ceil(WIDTH as u32) {
+                    let skipped = !masks.wanted(1, big_a, big_b) & 0xFFFF;
+                    for bit in (0..16).filter(|bit| skipped >> bit & 1 == 1) {
+                        let (a, b) = (big_a * 4 + bit / 4, big_b * 4 + bit % 4);
+                        let reported = if a == b { ABOVE_DIAGONAL } else { 0xFFFF };
+                        for pair in (0..16).filter(|p| reported >> p & 1 == 1) {
+                            let (k, l) = ((a * 4 + pair / 4) as usize, (b * 4 + pair % 4) as usize);
+                            assert!(k >= count || l >= count || related(k, l), "seed {seed}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
