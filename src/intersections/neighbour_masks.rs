@@ -11,22 +11,15 @@ use crate::topology::Topology;
 /// Leaves per parallel task when the masks are made.
 const LEAVES_PER_TASK: usize = 256;
 
-/// Item pairs `(i, j)` with `j > i` (bits `4i + j`): the pairs a leaf against itself reports.
-const ABOVE_DIAGONAL: u32 = 0b0000_1000_1100_1110;
-
 /// For each leaf `a`, the leaves `b ≥ a` holding a triangle of a face that shares a welded
 /// vertex with the face of one of `a`'s triangles, each with the mask of those triangle pairs
-/// (bit `4i + j`: triangle `i` of `a`, `j` of `b`); and one level up, for each node `A`
-/// over leaves, the nodes `B ≥ A` with a pair of leaves (child `i` of `A`, `j` of `B`) whose
-/// every triangle pair is such (bit `4i + j`), so the traversal does not even test their
-/// boxes.
+/// (bit `4i + j`: triangle `i` of `a`, `j` of `b`). (A second table one level up, of the
+/// pairs of leaves whose every triangle pair is related, so that their boxes are not even
+/// tested, measured slower on MakeHuman: such leaf pairs are few and the lookup costs.)
 #[derive(Clone, Debug, Default)]
 pub(crate) struct NeighbourMasks {
     /// Per leaf, the neighbouring leaves and the related triangle pairs with each.
     leaves: Table,
-    /// Per node over leaves, the nodes with a pair of leaves all of whose triangle pairs are
-    /// related.
-    nodes: Table,
 }
 
 /// Per node `a` of a level, some nodes `b ≥ a` of the same level, each with a mask of child
@@ -71,15 +64,6 @@ impl Table {
             Some(n) => u32::from(self.masks[start + n]),
             None => 0,
         }
-    }
-
-    /// The entries of row `a`.
-    fn row(&self, a: usize) -> impl Iterator<Item = (u32, u16)> + '_ {
-        let range = self.offsets[a] as usize..self.offsets[a + 1] as usize;
-        self.columns[range.clone()]
-            .iter()
-            .copied()
-            .zip(self.masks[range].iter().copied())
     }
 }
 
@@ -135,46 +119,8 @@ impl NeighbourMasks {
                 merged(found)
             })
             .collect();
-        let leaves = Table::of_rows(per_leaf);
-        // The item pairs a leaf pair can report: both present, and above the diagonal on a
-        // leaf against itself.
-        let present = |leaf: u32| {
-            let count = order.len().saturating_sub(leaf as usize * WIDTH).min(WIDTH);
-            (1u32 << count) - 1
-        };
-        let reported = |a: u32, b: u32| {
-            let rows = (0..WIDTH).fold(0, |m, i| {
-                m | (((present(a) >> i) & 1) * (0xF << (WIDTH * i)))
-            });
-            let pairs = rows & (present(b) * 0x1111);
-            if a == b {
-                pairs & ABOVE_DIAGONAL
-            } else {
-                pairs
-            }
-        };
-        let node_count = leaf_count.div_ceil(WIDTH);
-        let per_node: Vec<Vec<(u32, u16)>> = (0..node_count)
-            .into_par_iter()
-            .with_min_len(LEAVES_PER_TASK / WIDTH)
-            .map(|node| {
-                let children = node * WIDTH..(node * WIDTH + WIDTH).min(leaf_count);
-                let found = children
-                    .flat_map(|a| {
-                        let leaves = &leaves;
-                        leaves.row(a).filter_map(move |(b, mask)| {
-                            let wanted = reported(a as u32, b) & !u32::from(mask);
-                            let bit = WIDTH * (a % WIDTH) + b as usize % WIDTH;
-                            (wanted == 0).then_some((b / WIDTH as u32, 1u16 << bit))
-                        })
-                    })
-                    .collect();
-                merged(found)
-            })
-            .collect();
         Self {
-            leaves,
-            nodes: Table::of_rows(per_node),
+            leaves: Table::of_rows(per_leaf),
         }
     }
 
@@ -182,10 +128,10 @@ impl NeighbourMasks {
     /// triangles whose faces share no welded vertex: the pairs the check must descend.
     #[inline(always)]
     pub(crate) fn wanted(&self, level: u32, a: u32, b: u32) -> u32 {
-        match level {
-            0 => !self.leaves.get(a, b),
-            1 => !self.nodes.get(a, b),
-            _ => u32::MAX,
+        if level == 0 {
+            !self.leaves.get(a, b)
+        } else {
+            u32::MAX
         }
     }
 }
@@ -286,20 +232,6 @@ mod tests {
                         }
                     }
                     assert_eq!(!masks.wanted(0, a, b), expected, "seed {seed}: {a}, {b}");
-                }
-            }
-            // A pair of leaves skipped from above has every reported pair related.
-            for big_a in 0..leaves.div_ceil(WIDTH as u32) {
-                for big_b in big_a..leaves.div_ceil(WIDTH as u32) {
-                    let skipped = !masks.wanted(1, big_a, big_b) & 0xFFFF;
-                    for bit in (0..16).filter(|bit| skipped >> bit & 1 == 1) {
-                        let (a, b) = (big_a * 4 + bit / 4, big_b * 4 + bit % 4);
-                        let reported = if a == b { ABOVE_DIAGONAL } else { 0xFFFF };
-                        for pair in (0..16).filter(|p| reported >> p & 1 == 1) {
-                            let (k, l) = ((a * 4 + pair / 4) as usize, (b * 4 + pair % 4) as usize);
-                            assert!(k >= count || l >= count || related(k, l), "seed {seed}");
-                        }
-                    }
                 }
             }
         }
