@@ -88,22 +88,11 @@ fn region_around(topology: &Topology, pairs: &[[u32; 2]]) -> Vec<bool> {
 
 /// The main sweep and a quality-pass-like motion at `time`.
 fn pose_cases(rig: &mut character_rig::Rig, settings: &Settings, time: f64) -> Vec<Case> {
-    let bones = rig.bones(0, time);
-    let mut out = vec![glam::Vec3::ZERO; rig.character.mesh.positions.len()];
-    rig.plain.evaluate(&bones, &mut out).expect("evaluate");
-    let topology = rig.plain.topology().clone();
-    let mush: Vec<DVec3> = rig
-        .plain
-        .welded_mush()
-        .iter()
-        .map(|p| p.as_dvec3())
-        .collect();
-    let full: Vec<DVec3> = rig
-        .plain
-        .welded_positions()
-        .iter()
-        .map(|p| p.as_dvec3())
-        .collect();
+    let character_rig::PlainPose {
+        topology,
+        mush,
+        full,
+    } = rig.plain_pose(0, time);
     let mut fresh = intersecting_face_pairs(&topology, &full);
     let rest_points: Vec<DVec3> = topology.positions.iter().map(|p| p.as_dvec3()).collect();
     let mut rest = intersecting_face_pairs(&topology, &rest_points);

@@ -309,22 +309,11 @@ fn brute_force_focused(mesh: &SweptMesh<'_>, margin: f64, focus: &[bool]) -> Can
 #[test]
 fn sorted_candidates_equal_the_general_search_on_a_posed_character() {
     let mut rig = character_rig::rig("MakeHuman_female_game_engine.glb", &Settings::default());
-    let bones = rig.bones(0, 9.0);
-    let mut out = vec![glam::Vec3::ZERO; rig.character.mesh.positions.len()];
-    rig.plain.evaluate(&bones, &mut out).expect("evaluate");
-    let topology = rig.plain.topology().clone();
-    let mush: Vec<DVec3> = rig
-        .plain
-        .welded_mush()
-        .iter()
-        .map(|p| p.as_dvec3())
-        .collect();
-    let full: Vec<DVec3> = rig
-        .plain
-        .welded_positions()
-        .iter()
-        .map(|p| p.as_dvec3())
-        .collect();
+    let character_rig::PlainPose {
+        topology,
+        mush,
+        full,
+    } = rig.plain_pose(0, 9.0);
     let edges = triangle_edges(&topology.triangles);
     let margin = 1e-4 * f64::from(rig.diagonal);
     // The main sweep's focus: a slab of the body; the passes move a few of its vertices.

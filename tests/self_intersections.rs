@@ -229,22 +229,11 @@ fn posed_characters_equal_the_old_check() {
     let mut checkers: Vec<(&str, SelfIntersectionChecker)> = Vec::new();
     for (file, animation, time) in FRAMES {
         let mut rig = character_rig::rig(file, &Settings::default());
-        let bones = rig.bones(animation, time);
-        let mut out = vec![Vec3::ZERO; rig.character.mesh.positions.len()];
-        rig.plain.evaluate(&bones, &mut out).expect("evaluate");
-        let topology = rig.plain.topology().clone();
-        let posed: Vec<DVec3> = rig
-            .plain
-            .welded_positions()
-            .iter()
-            .map(|p| p.as_dvec3())
-            .collect();
-        let mush: Vec<DVec3> = rig
-            .plain
-            .welded_mush()
-            .iter()
-            .map(|p| p.as_dvec3())
-            .collect();
+        let character_rig::PlainPose {
+            topology,
+            mush,
+            full: posed,
+        } = rig.plain_pose(animation, time);
         if checkers.last().is_none_or(|(f, _)| *f != file) {
             checkers.push((file, SelfIntersectionChecker::new(&topology)));
         }

@@ -223,21 +223,32 @@ impl NearSets {
         let edge_ids = flagged_ids(mesh.edges.len() as u32, |e| {
             near(vertices.flags(mesh.edges[e as usize]))
         });
-        let ((vertex_side, triangle_side), edge_side) = rayon::join(
-            || {
-                rayon::join(
-                    || Side::new(vertices, vertex_ids, |v| [v]),
-                    || Side::new(vertices, triangle_ids, |t| mesh.triangles[t as usize]),
-                )
-            },
-            || Side::new(vertices, edge_ids, |e| mesh.edges[e as usize]),
-        );
+        let (vertices, triangles, edges) =
+            three_sides(mesh, vertices, (vertex_ids, triangle_ids, edge_ids));
         Self {
-            vertices: vertex_side,
-            triangles: triangle_side,
-            edges: edge_side,
+            vertices,
+            triangles,
+            edges,
         }
     }
+}
+
+/// The [`Side`]s of the given vertex, triangle and edge ids, built in parallel.
+fn three_sides(
+    mesh: &SweptMesh<'_>,
+    vertices: &VertexBoxes<'_>,
+    (vertex_ids, triangle_ids, edge_ids): (Vec<u32>, Vec<u32>, Vec<u32>),
+) -> (Side, Side, Side) {
+    let ((vertex_side, triangle_side), edge_side) = rayon::join(
+        || {
+            rayon::join(
+                || Side::new(vertices, vertex_ids, |v| [v]),
+                || Side::new(vertices, triangle_ids, |t| mesh.triangles[t as usize]),
+            )
+        },
+        || Side::new(vertices, edge_ids, |e| mesh.edges[e as usize]),
+    );
+    (vertex_side, triangle_side, edge_side)
 }
 
 /// The elements without a vertex in the focus whose boxes may meet a near element they can
@@ -270,19 +281,12 @@ impl FarSets {
                 }),
             )
         };
-        let ((vertex_side, triangle_side), edge_side) = rayon::join(
-            || {
-                rayon::join(
-                    || Side::new(vertices, vertex_ids, |v| [v]),
-                    || Side::new(vertices, triangle_ids, |t| mesh.triangles[t as usize]),
-                )
-            },
-            || Side::new(vertices, edge_ids, |e| mesh.edges[e as usize]),
-        );
+        let (vertices, triangles, edges) =
+            three_sides(mesh, vertices, (vertex_ids, triangle_ids, edge_ids));
         Self {
-            vertices: vertex_side,
-            triangles: triangle_side,
-            edges: edge_side,
+            vertices,
+            triangles,
+            edges,
         }
     }
 }

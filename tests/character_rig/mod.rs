@@ -176,7 +176,39 @@ fn new_pairs(pairs: &[[u32; 2]], rest: &[[u32; 2]]) -> usize {
         .count()
 }
 
+/// The plain deformer's state after one evaluation, in double precision (welded ids).
+pub struct PlainPose {
+    /// The bound topology.
+    pub topology: Topology,
+    /// The mush.
+    pub mush: Vec<glam::DVec3>,
+    /// The full Delta Mush result.
+    pub full: Vec<glam::DVec3>,
+}
+
 impl Rig {
+    /// Evaluates plain Delta Mush at `time` of `animation` and returns its mush and result.
+    pub fn plain_pose(&mut self, animation: usize, time: f64) -> PlainPose {
+        let bones = self.bones(animation, time);
+        let mut out = vec![Vec3::ZERO; self.character.mesh.positions.len()];
+        self.plain.evaluate(&bones, &mut out).expect("evaluate");
+        PlainPose {
+            topology: self.plain.topology().clone(),
+            mush: self
+                .plain
+                .welded_mush()
+                .iter()
+                .map(|p| p.as_dvec3())
+                .collect(),
+            full: self
+                .plain
+                .welded_positions()
+                .iter()
+                .map(|p| p.as_dvec3())
+                .collect(),
+        }
+    }
+
     /// Bone matrices at `time` of `animation`.
     pub fn bones(&self, animation: usize, time: f64) -> Vec<Mat4> {
         self.character.bone_matrices_at(Some(animation), time)
