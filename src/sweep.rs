@@ -250,12 +250,7 @@ impl CollisionResolver {
     /// faces only).
     fn all_in_mush(&mut self, topology: &Topology, mush: &[DVec3], pairs: &[[u32; 2]]) -> bool {
         let clock = Instant::now();
-        let mut around = vec![false; topology.vertex_count()];
-        for &f in pairs.iter().flatten() {
-            for &v in topology.face(f as usize) {
-                around[v as usize] = true;
-            }
-        }
+        let around = vertices_of_faces(topology, pairs);
         let in_mush = self
             .checker
             .intersecting_pairs_near(topology, mush, &around);
@@ -317,12 +312,7 @@ impl CollisionResolver {
     /// Vertices within [`FOCUS_RINGS`] rings of the faces of `pairs`, inside the region of
     /// interest.
     fn region_around(&self, topology: &Topology, pairs: &[[u32; 2]]) -> Vec<bool> {
-        let mut region = vec![false; topology.vertex_count()];
-        for &f in pairs.iter().flatten() {
-            for &v in topology.face(f as usize) {
-                region[v as usize] = true;
-            }
-        }
+        let mut region = vertices_of_faces(topology, pairs);
         for _ in 0..FOCUS_RINGS {
             let previous = region.clone();
             for (v, inside) in region.iter_mut().enumerate() {
@@ -504,6 +494,17 @@ fn validate(topology: &Topology, settings: &CollisionSettings) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Flags the vertices of the faces in `pairs`.
+fn vertices_of_faces(topology: &Topology, pairs: &[[u32; 2]]) -> Vec<bool> {
+    let mut flags = vec![false; topology.vertex_count()];
+    for &f in pairs.iter().flatten() {
+        for &v in topology.face(f as usize) {
+            flags[v as usize] = true;
+        }
+    }
+    flags
 }
 
 /// Flags the welded vertices on a boundary edge.

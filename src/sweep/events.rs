@@ -347,19 +347,14 @@ fn run_groups(
         for (out, &t) in stop.iter_mut().zip(&state.stop) {
             *out = out.min(t);
         }
-        let order = state.event_pairs.iter().map(|&local| group[local as usize]);
-        events.extend(
-            state
-                .event_times
-                .iter()
-                .copied()
-                .zip(order)
-                .zip(&state.events),
-        );
+        let global = |&(time, local, collision): &(f64, u32, Collision)| {
+            (time, group[local as usize], collision)
+        };
+        events.extend(state.events.iter().map(global));
     }
     // One loop takes events earliest first, ties in pair order.
-    events.sort_by(|((t, i), _), ((u, j), _)| t.total_cmp(u).then(i.cmp(j)));
-    (stop, events.into_iter().map(|(_, &c)| c).collect())
+    events.sort_by(|(t, i, _), (u, j, _)| t.total_cmp(u).then(i.cmp(j)));
+    (stop, events.into_iter().map(|(_, _, c)| c).collect())
 }
 
 /// The pairs whose initial state does not prove them apart at the full separation for any
@@ -448,7 +443,7 @@ fn initial_state(
             let gap = Gap {
                 vector: p - q,
                 reach: &reach,
-                normals: (separation < widest / 3f64.sqrt()).then_some(normals),
+                normals: (separation < params.min_separation).then_some(normals),
             };
             bounded_state(pair.kind, &start, &end, gap, separation, params.slack)
         })
@@ -516,13 +511,10 @@ struct EventLoop<'a> {
     queue: Queue,
     /// Global time each vertex froze at (infinity = free).
     stop: Vec<f64>,
-    events: Vec<Collision>,
+    /// The events in order, each with its unrounded global time and its (local) pair.
+    events: Vec<(f64, u32, Collision)>,
     /// Whether the loop plans pairs in parallel (else the groups run in parallel).
     parallel: bool,
-    /// Global time of each event, unrounded.
-    event_times: Vec<f64>,
-    /// The pair of each event.
-    event_pairs: Vec<u32>,
     queries: u64,
     /// Bounds taken again when they came up.
     refines: u64,
@@ -587,8 +579,6 @@ impl<'a> EventLoop<'a> {
             stop: vec![f64::INFINITY; mesh.start.len()],
             events: Vec::new(),
             parallel,
-            event_times: Vec::new(),
-            event_pairs: Vec::new(),
             queries: 0,
             refines: 0,
             recomputed: 0,
@@ -653,13 +643,12 @@ impl<'a> EventLoop<'a> {
             self.stop[v as usize] = time;
         }
         let event = self.events.len() as u32;
-        self.events.push(Collision {
+        let collision = Collision {
             kind: pair.kind,
             vertices: pair.vertices,
             time: time as f32,
-        });
-        self.event_times.push(time);
-        self.event_pairs.push(entry.pair);
+        };
+        self.events.push((time, entry.pair, collision));
         let mut touched = Vec::new();
         for &v in &newly {
             for &index in self.adjacency.of(v) {

@@ -268,13 +268,9 @@ fn closing_along(
 ) -> AxisGap {
     let (a, b) = split(kind, start);
     let split_at = a.len();
-    let height = |p: DVec3| axis.dot(p);
     let rise = |k: usize| axis.dot(end[k] - start[k]);
-    let lowest_first = a.iter().map(|&p| height(p)).fold(f64::INFINITY, f64::min);
-    let highest_second = b
-        .iter()
-        .map(|&p| height(p))
-        .fold(f64::NEG_INFINITY, f64::max);
+    let lowest_first = extent_along(axis, a.iter()).0;
+    let highest_second = extent_along(axis, b.iter()).1;
     let slowest_first = (0..split_at).map(rise).fold(f64::INFINITY, f64::min);
     let fastest_second = (split_at..4).map(rise).fold(f64::NEG_INFINITY, f64::max);
     AxisGap {
@@ -295,22 +291,7 @@ fn split(kind: CollisionKind, x: &[DVec3; 4]) -> (&[DVec3], &[DVec3]) {
 /// +1 above, -1 below, 0 neither.
 fn side_along(axis: DVec3, kind: CollisionKind, x: &[DVec3; 4], gap: f64) -> i32 {
     let (a, b) = split(kind, x);
-    let extent = |points: &[DVec3]| {
-        points
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                let d = axis.dot(*p);
-                (lo.min(d), hi.max(d))
-            })
-    };
-    let ((a_lo, a_hi), (b_lo, b_hi)) = (extent(a), extent(b));
-    if a_lo - b_hi > gap {
-        1
-    } else if b_lo - a_hi > gap {
-        -1
-    } else {
-        0
-    }
+    side_of_extents(axis, a.iter(), b.iter(), gap)
 }
 
 /// Which side of the other element along unit `axis` the first lies on by more than `gap`,
@@ -326,16 +307,18 @@ fn hull_side_along(
 ) -> i32 {
     let (a0, b0) = split(kind, start);
     let (a1, b1) = split(kind, end);
-    let extent = |first: &[DVec3], second: &[DVec3]| {
-        first
-            .iter()
-            .chain(second)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                let d = axis.dot(*p);
-                (lo.min(d), hi.max(d))
-            })
-    };
-    let ((a_lo, a_hi), (b_lo, b_hi)) = (extent(a0, a1), extent(b0, b1));
+    side_of_extents(axis, a0.iter().chain(a1), b0.iter().chain(b1), gap)
+}
+
+/// +1 when the points of `first` all lie above those of `second` along unit `axis` by more
+/// than `gap`, -1 when all below, 0 otherwise.
+fn side_of_extents<'p>(
+    axis: DVec3,
+    first: impl Iterator<Item = &'p DVec3>,
+    second: impl Iterator<Item = &'p DVec3>,
+    gap: f64,
+) -> i32 {
+    let ((a_lo, a_hi), (b_lo, b_hi)) = (extent_along(axis, first), extent_along(axis, second));
     if a_lo - b_hi > gap {
         1
     } else if b_lo - a_hi > gap {
@@ -343,6 +326,14 @@ fn hull_side_along(
     } else {
         0
     }
+}
+
+/// The lowest and highest of `points` along `axis`.
+fn extent_along<'p>(axis: DVec3, points: impl Iterator<Item = &'p DVec3>) -> (f64, f64) {
+    points.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+        let d = axis.dot(*p);
+        (lo.min(d), hi.max(d))
+    })
 }
 
 /// Whether one of `axes` separates the pair by more than `contact` (Euclidean; `slack`
