@@ -47,6 +47,26 @@ pub fn find_self_intersections(topology: &Topology, positions: &[Vec3]) -> Vec<[
     intersecting_face_pairs(topology, &points)
 }
 
+/// Whether faces `f` and `g` of `topology` intersect when its welded vertices are at `points`
+/// (exactly, by their triangles), counted as [`find_self_intersections`] counts them: false
+/// when they share a welded vertex. Deciding a few known pairs this way costs no hierarchy.
+///
+/// # Panics
+/// If a face index is out of range or `points` misses a welded vertex of them.
+pub fn faces_intersect(topology: &Topology, points: &[DVec3], f: u32, g: u32) -> bool {
+    let (f, g) = (f as usize, g as usize);
+    if f == g || topology.face(f).iter().any(|v| topology.face(g).contains(v)) {
+        return false;
+    }
+    let corners = |t: &[u32; 3]| t.map(|v| points[v as usize]);
+    topology.face_triangles(f).iter().any(|t| {
+        topology
+            .face_triangles(g)
+            .iter()
+            .any(|u| triangles_intersect(corners(t), corners(u)))
+    })
+}
+
 /// [`find_self_intersections`] on double-precision positions.
 pub fn intersecting_face_pairs(topology: &Topology, points: &[DVec3]) -> Vec<[u32; 2]> {
     let mesh = PosedMesh::new(topology, points);

@@ -19,11 +19,12 @@ pub mod separation;
 use std::time::Instant;
 
 use glam::{DVec3, Vec3};
+use rayon::prelude::*;
 
 use crate::ccd::broad::{SweptMesh, triangle_edges};
 use crate::deformer::EvaluationReport;
 use crate::error::{Error, Result};
-use crate::intersections::SelfIntersectionChecker;
+use crate::intersections::{SelfIntersectionChecker, faces_intersect};
 use crate::settings::CollisionSettings;
 use crate::topology::Topology;
 use events::{SweepOutcome, SweepParams, SweepStats, Verdict, point_at, sweep, sweep_pairs};
@@ -246,16 +247,15 @@ impl CollisionResolver {
         current
     }
 
-    /// Whether every face pair of `pairs` also intersects in the mush (checked around their
-    /// faces only).
+    /// Whether every face pair of `pairs` also intersects in the mush (each pair decided on
+    /// its own: they are few, and a check of the whole region would refit the hierarchy).
     fn all_in_mush(&mut self, topology: &Topology, mush: &[DVec3], pairs: &[[u32; 2]]) -> bool {
         let clock = Instant::now();
-        let around = vertices_of_faces(topology, pairs);
-        let in_mush = self
-            .checker
-            .intersecting_pairs_near(topology, mush, &around);
+        let all = pairs
+            .par_iter()
+            .all(|&[f, g]| faces_intersect(topology, mush, f, g));
         self.timings.check_ms += clock.elapsed().as_secs_f64() * 1e3;
-        pairs.iter().all(|p| in_mush.binary_search(p).is_ok())
+        all
     }
 
     /// Face pairs intersecting at `points` that do not intersect in the rest mesh.

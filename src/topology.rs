@@ -170,6 +170,15 @@ impl Topology {
         &self.face_vertices[self.face_offsets[f] as usize..self.face_offsets[f + 1] as usize]
     }
 
+    /// The triangles of polygon `f`'s fan triangulation (none for a degenerate polygon):
+    /// triangles are stored in polygon order.
+    pub fn face_triangles(&self, f: usize) -> &[[u32; 3]] {
+        let f = f as u32;
+        let begin = self.triangle_faces.partition_point(|&g| g < f);
+        let end = self.triangle_faces.partition_point(|&g| g <= f);
+        &self.triangles[begin..end]
+    }
+
     /// Whether polygon `f` takes part in the connectivity (3 or more distinct welded vertices).
     pub fn is_face_connected(&self, f: usize) -> bool {
         self.face_connected[f]

@@ -10,7 +10,7 @@ mod intersection_reference;
 mod test_rng;
 
 use deltamush::intersections::{
-    SelfIntersectionChecker, find_self_intersections, intersecting_face_pairs,
+    SelfIntersectionChecker, faces_intersect, find_self_intersections, intersecting_face_pairs,
     intersecting_face_pairs_near,
 };
 use deltamush::settings::Settings;
@@ -147,6 +147,32 @@ fn random_meshes_equal_brute_force() {
         found += assert_equals_brute_force(&topology, &flat, &format!("slab {seed}"));
     }
     assert!(found > 1000, "{found}");
+}
+
+#[test]
+fn single_face_pairs_are_decided_as_the_check_decides_them() {
+    // Every face pair of random and degenerate poses: `faces_intersect` says true exactly for
+    // the brute force's pairs (and false for a face with itself).
+    let mut found = 0;
+    for seed in 0..3 {
+        let topology = random_topology(seed, 120, 240);
+        let mut rng = Lcg(300 + seed);
+        let poses = [cube_points(&mut rng, 120), lattice_points(&mut rng, 120, 4)];
+        for points in &poses {
+            let expected = reference::brute_force(&topology, points);
+            let faces = topology.face_count() as u32;
+            for f in 0..faces {
+                assert!(!faces_intersect(&topology, points, f, f));
+                for g in f + 1..faces {
+                    let listed = expected.binary_search(&[f, g]).is_ok();
+                    assert_eq!(faces_intersect(&topology, points, f, g), listed, "{f} {g}");
+                    assert_eq!(faces_intersect(&topology, points, g, f), listed, "{g} {f}");
+                    found += usize::from(listed);
+                }
+            }
+        }
+    }
+    assert!(found > 300, "{found}");
 }
 
 #[test]
