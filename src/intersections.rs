@@ -55,7 +55,12 @@ pub fn find_self_intersections(topology: &Topology, positions: &[Vec3]) -> Vec<[
 /// If a face index is out of range or `points` misses a welded vertex of them.
 pub fn faces_intersect(topology: &Topology, points: &[DVec3], f: u32, g: u32) -> bool {
     let (f, g) = (f as usize, g as usize);
-    if f == g || topology.face(f).iter().any(|v| topology.face(g).contains(v)) {
+    if f == g
+        || topology
+            .face(f)
+            .iter()
+            .any(|v| topology.face(g).contains(v))
+    {
         return false;
     }
     let corners = |t: &[u32; 3]| t.map(|v| points[v as usize]);

@@ -325,36 +325,139 @@ fn run_groups(
     let largest = groups.iter().map(Vec::len).max().unwrap_or(0);
     let total: usize = groups.iter().map(Vec::len).sum();
     let spread = largest * 10 < total * SPREAD_LARGEST_TENTHS;
-    let run = |group: &Vec<u32>| {
-        let sub_pairs: Vec<Pair> = group.iter().map(|&i| pairs[i as usize]).collect();
-        let sub_starts: Vec<Start> = group.iter().map(|&i| starts[i as usize]).collect();
-        let mut state = EventLoop::new(mesh, params, sub_pairs, &sub_starts, !spread);
-        state.run();
-        state
-    };
-    let loops: Vec<EventLoop<'_>> = if spread {
+    let motions = GroupMotion::split(mesh, pairs, starts, &groups);
+    let run = |motion: GroupMotion| motion.run(params, !spread);
+    let results: Vec<GroupResult> = if spread {
         // One task per group: the split of a range of groups could put the largest together.
-        groups.par_iter().with_max_len(1).map(run).collect()
+        motions.into_par_iter().with_max_len(1).map(run).collect()
     } else {
-        groups.iter().map(run).collect()
+        motions.into_iter().map(run).collect()
     };
     let mut stop = vec![1.0f64; mesh.start.len()];
     let mut events = Vec::new();
-    for (state, group) in loops.iter().zip(&groups) {
-        stats.query_count += state.queries;
-        stats.refine_count += state.refines;
-        stats.recompute_count += state.recomputed;
-        for (out, &t) in stop.iter_mut().zip(&state.stop) {
-            *out = out.min(t);
+    for (result, group) in results.iter().zip(&groups) {
+        stats.query_count += result.queries;
+        stats.refine_count += result.refines;
+        stats.recompute_count += result.recomputed;
+        for (&v, &t) in result.vertices.iter().zip(&result.stop) {
+            stop[v as usize] = stop[v as usize].min(t);
         }
         let global = |&(time, local, collision): &(f64, u32, Collision)| {
+            let vertices = collision.vertices.map(|v| result.vertices[v as usize]);
+            let collision = Collision {
+                vertices,
+                ..collision
+            };
             (time, group[local as usize], collision)
         };
-        events.extend(state.events.iter().map(global));
+        events.extend(result.events.iter().map(global));
     }
     // One loop takes events earliest first, ties in pair order.
     events.sort_by(|(t, i, _), (u, j, _)| t.total_cmp(u).then(i.cmp(j)));
     (stop, events.into_iter().map(|(_, _, c)| c).collect())
+}
+
+/// One independent group's share of a sweep in its own vertex ids (`0..` in the order of
+/// the global ids), so that its event loop's per-vertex state is the size of the group,
+/// not of the mesh.
+struct GroupMotion {
+    /// The global id of each local vertex, ascending.
+    vertices: Vec<u32>,
+    /// Start and end of each local vertex.
+    start: Vec<DVec3>,
+    end: Vec<DVec3>,
+    /// The group's pairs, in its order, with local vertex ids.
+    pairs: Vec<Pair>,
+    /// Their initial states.
+    starts: Vec<Start>,
+}
+
+/// What one group's event loop found, in its local ids (events: time, local pair, local
+/// vertices).
+struct GroupResult {
+    vertices: Vec<u32>,
+    stop: Vec<f64>,
+    events: Vec<(f64, u32, Collision)>,
+    queries: u64,
+    refines: u64,
+    recomputed: u64,
+}
+
+impl GroupMotion {
+    /// The motions of `groups` (lists of pair indices). Groups share no vertex (each is a
+    /// union of linked components), so one map from global to local ids serves all.
+    fn split(
+        mesh: &SweptMesh<'_>,
+        pairs: &[Pair],
+        starts: &[Start],
+        groups: &[Vec<u32>],
+    ) -> Vec<Self> {
+        const NONE: u32 = u32::MAX;
+        let mut group_of = vec![NONE; mesh.start.len()];
+        for (g, group) in groups.iter().enumerate() {
+            for &i in group {
+                for v in pairs[i as usize].vertices {
+                    group_of[v as usize] = g as u32;
+                }
+            }
+        }
+        let mut vertices = vec![Vec::new(); groups.len()];
+        let mut local = vec![NONE; mesh.start.len()];
+        for (v, &g) in group_of.iter().enumerate().filter(|(_, g)| **g != NONE) {
+            let list = &mut vertices[g as usize];
+            local[v] = list.len() as u32;
+            list.push(v as u32);
+        }
+        groups
+            .iter()
+            .zip(vertices)
+            .map(|(group, vertices)| {
+                let of_local =
+                    |pick: &[DVec3]| vertices.iter().map(|&v| pick[v as usize]).collect();
+                Self {
+                    start: of_local(mesh.start),
+                    end: of_local(mesh.end),
+                    pairs: group
+                        .iter()
+                        .map(|&i| {
+                            let pair = pairs[i as usize];
+                            Pair {
+                                vertices: pair.vertices.map(|v| local[v as usize]),
+                                ..pair
+                            }
+                        })
+                        .collect(),
+                    starts: group.iter().map(|&i| starts[i as usize]).collect(),
+                    vertices,
+                }
+            })
+            .collect()
+    }
+
+    /// Runs this group's event loop (planning in parallel if `parallel`).
+    fn run(self, params: &SweepParams, parallel: bool) -> GroupResult {
+        let motion = Motion {
+            start: &self.start,
+            end: &self.end,
+        };
+        let mut state = EventLoop::new(motion, params, self.pairs, &self.starts, parallel);
+        state.run();
+        GroupResult {
+            vertices: self.vertices,
+            stop: state.stop,
+            events: state.events,
+            queries: state.queries,
+            refines: state.refines,
+            recomputed: state.recomputed,
+        }
+    }
+}
+
+/// The linear motion of an event loop's vertices.
+#[derive(Clone, Copy)]
+struct Motion<'a> {
+    start: &'a [DVec3],
+    end: &'a [DVec3],
 }
 
 /// The pairs whose initial state does not prove them apart at the full separation for any
@@ -497,7 +600,7 @@ fn bounded_state(
 
 /// The mutable state of the event loop.
 struct EventLoop<'a> {
-    mesh: &'a SweptMesh<'a>,
+    motion: Motion<'a>,
     params: &'a SweepParams,
     pairs: Vec<Pair>,
     /// Separation of each live pair (NaN for dropped ones).
@@ -526,7 +629,7 @@ impl<'a> EventLoop<'a> {
     /// Sets up the queue from the initial states; `parallel` says whether the loop may use
     /// the threads.
     fn new(
-        mesh: &'a SweptMesh<'a>,
+        motion: Motion<'a>,
         params: &'a SweepParams,
         pairs: Vec<Pair>,
         starts: &[Start],
@@ -566,17 +669,18 @@ impl<'a> EventLoop<'a> {
             }
         }
         let count = pairs.len();
+        let vertex_count = motion.start.len();
         Self {
-            mesh,
+            motion,
             params,
-            adjacency: VertexPairs::build(mesh.start.len(), &pairs, &live),
+            adjacency: VertexPairs::build(vertex_count, &pairs, &live),
             pairs,
             separation,
             version: vec![0; count],
             stamp: vec![u32::MAX; count],
             retired: vec![false; count],
             queue: Queue::new(initial, parallel),
-            stop: vec![f64::INFINITY; mesh.start.len()],
+            stop: vec![f64::INFINITY; vertex_count],
             events: Vec::new(),
             parallel,
             queries: 0,
@@ -770,7 +874,11 @@ impl<'a> EventLoop<'a> {
     /// Where vertex `v` is at global time `t` under the current freezing.
     fn position(&self, v: u32, t: f64) -> DVec3 {
         let v = v as usize;
-        point_at(self.mesh.start[v], self.mesh.end[v], t.min(self.stop[v]))
+        point_at(
+            self.motion.start[v],
+            self.motion.end[v],
+            t.min(self.stop[v]),
+        )
     }
 }
 
