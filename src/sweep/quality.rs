@@ -23,20 +23,31 @@ pub fn smoothed_scales(
     iterations: u32,
     roi: Option<&[bool]>,
 ) -> Vec<f64> {
+    let ids = flagged(scales.len(), roi);
     let mut current = scales.to_vec();
     for _ in 0..iterations {
-        let previous = current.clone();
-        for (v, scale) in current.iter_mut().enumerate() {
-            if roi.is_some_and(|r| !r[v]) {
-                continue;
-            }
-            let neighbors = topology.neighbors(v as u32);
-            let sum: f64 = neighbors.iter().map(|&n| previous[n as usize]).sum();
-            let mean = (previous[v] + sum) / (1 + neighbors.len()) as f64;
-            *scale = previous[v].min(mean);
+        // All updates of one iteration read the previous iteration's scales.
+        let updated: Vec<f64> = ids
+            .iter()
+            .map(|&v| {
+                let neighbors = topology.neighbors(v);
+                let sum: f64 = neighbors.iter().map(|&n| current[n as usize]).sum();
+                let own = current[v as usize];
+                own.min((own + sum) / (1 + neighbors.len()) as f64)
+            })
+            .collect();
+        for (&v, a) in ids.iter().zip(updated) {
+            current[v as usize] = a;
         }
     }
     current
+}
+
+/// The vertices `0..count` flagged in `flags` (all of them without flags), ascending.
+fn flagged(count: usize, flags: Option<&[bool]>) -> Vec<u32> {
+    (0..count as u32)
+        .filter(|&v| flags.is_none_or(|f| f[v as usize]))
+        .collect()
 }
 
 /// Vertices whose scale, or a neighbour's, is below 1 (the regions collision changed).
@@ -59,29 +70,41 @@ pub fn tangential_target(
     affected: &[bool],
     iterations: u32,
 ) -> Vec<DVec3> {
+    let ids: Vec<u32> = flagged(positions.len(), Some(affected))
+        .into_iter()
+        .filter(|&v| !topology.neighbors(v).is_empty())
+        .collect();
     let mut current = positions.to_vec();
     for _ in 0..iterations {
-        let normals = vertex_normals(&topology.triangles, &current);
-        let previous = current.clone();
-        for (v, point) in current.iter_mut().enumerate() {
-            let neighbors = topology.neighbors(v as u32);
-            if !affected[v] || neighbors.is_empty() {
-                continue;
-            }
-            let sum: DVec3 = neighbors.iter().map(|&n| previous[n as usize]).sum();
-            let offset = sum / neighbors.len() as f64 - previous[v];
-            let n = normals[v];
-            let tangential = offset - n * n.dot(offset);
-            *point = previous[v] + tangential * TANGENTIAL_STEP;
+        let normals = vertex_normals(&topology.triangles, &current, affected);
+        // All moves of one iteration read the previous iteration's positions.
+        let moved: Vec<DVec3> = ids
+            .iter()
+            .map(|&v| {
+                let neighbors = topology.neighbors(v);
+                let sum: DVec3 = neighbors.iter().map(|&n| current[n as usize]).sum();
+                let own = current[v as usize];
+                let offset = sum / neighbors.len() as f64 - own;
+                let n = normals[v as usize];
+                let tangential = offset - n * n.dot(offset);
+                own + tangential * TANGENTIAL_STEP
+            })
+            .collect();
+        for (&v, p) in ids.iter().zip(moved) {
+            current[v as usize] = p;
         }
     }
     current
 }
 
-/// Area-weighted unit vertex normals (zero where undefined).
-fn vertex_normals(triangles: &[[u32; 3]], positions: &[DVec3]) -> Vec<DVec3> {
+/// Area-weighted unit vertex normals of the vertices flagged in `wanted` (zero where
+/// undefined, and at the others).
+fn vertex_normals(triangles: &[[u32; 3]], positions: &[DVec3], wanted: &[bool]) -> Vec<DVec3> {
     let mut normals = vec![DVec3::ZERO; positions.len()];
     for t in triangles {
+        if !t.iter().any(|&v| wanted[v as usize]) {
+            continue;
+        }
         let [a, b, c] = t.map(|v| positions[v as usize]);
         let n = (b - a).cross(c - a);
         for &v in t {
@@ -92,4 +115,95 @@ fn vertex_normals(triangles: &[[u32; 3]], positions: &[DVec3]) -> Vec<DVec3> {
         *n = n.normalize_or_zero();
     }
     normals
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::topology::{DEFAULT_WELD_TOLERANCE, FaceList};
+    use glam::Vec3;
+
+    /// A wavy `n x n` grid of quads, its welded positions in double precision.
+    fn wavy_grid(n: u32) -> (Topology, Vec<DVec3>) {
+        let height = |i: u32| ((i * 7919) % 13) as f32 * 0.05;
+        let positions: Vec<Vec3> = (0..n * n)
+            .map(|i| Vec3::new((i % n) as f32, (i / n) as f32, height(i)))
+            .collect();
+        let mut indices = Vec::new();
+        for y in 0..n - 1 {
+            for x in 0..n - 1 {
+                let i = y * n + x;
+                indices.extend([i, i + 1, i + n + 1, i + n]);
+            }
+        }
+        let sizes = vec![4; indices.len() / 4];
+        let faces = FaceList {
+            sizes: Some(&sizes),
+            indices: &indices,
+        };
+        let topology = Topology::build(&positions, faces, DEFAULT_WELD_TOLERANCE).unwrap();
+        let points = topology.positions.iter().map(|p| p.as_dvec3()).collect();
+        (topology, points)
+    }
+
+    /// Every vertex updated from a full copy of the previous iteration, as the definitions
+    /// say, restricted to `flags`.
+    fn reference_scales(t: &Topology, scales: &[f64], iterations: u32, roi: &[bool]) -> Vec<f64> {
+        let mut current = scales.to_vec();
+        for _ in 0..iterations {
+            let previous = current.clone();
+            for v in (0..current.len()).filter(|&v| roi[v]) {
+                let nb = t.neighbors(v as u32);
+                let sum: f64 = nb.iter().map(|&n| previous[n as usize]).sum();
+                current[v] = previous[v].min((previous[v] + sum) / (1 + nb.len()) as f64);
+            }
+        }
+        current
+    }
+
+    fn reference_tangential(t: &Topology, p: &[DVec3], affected: &[bool], it: u32) -> Vec<DVec3> {
+        let mut current = p.to_vec();
+        for _ in 0..it {
+            let everywhere = vec![true; p.len()];
+            let normals = vertex_normals(&t.triangles, &current, &everywhere);
+            let previous = current.clone();
+            for v in (0..p.len()).filter(|&v| affected[v]) {
+                let nb = t.neighbors(v as u32);
+                let sum: DVec3 = nb.iter().map(|&n| previous[n as usize]).sum();
+                let offset = sum / nb.len() as f64 - previous[v];
+                let n = normals[v];
+                current[v] = previous[v] + (offset - n * n.dot(offset)) * TANGENTIAL_STEP;
+            }
+        }
+        current
+    }
+
+    #[test]
+    fn restricted_updates_equal_whole_mesh_iterations() {
+        let (topology, points) = wavy_grid(12);
+        let count = points.len();
+        let scales: Vec<f64> = (0..count).map(|v| [1.0, 0.3, 1.0, 0.0][v % 4]).collect();
+        let roi: Vec<bool> = (0..count).map(|v| v % 5 != 0).collect();
+        for iterations in [0, 1, 3] {
+            let expected = reference_scales(&topology, &scales, iterations, &roi);
+            let found = smoothed_scales(&topology, &scales, iterations, Some(&roi));
+            assert_eq!(found, expected, "{iterations} iterations");
+            let everywhere = vec![true; count];
+            let expected = reference_scales(&topology, &scales, iterations, &everywhere);
+            assert_eq!(
+                smoothed_scales(&topology, &scales, iterations, None),
+                expected
+            );
+        }
+        let affected = affected_vertices(&topology, &scales, Some(&roi));
+        assert!(affected.iter().any(|&a| a) && !affected.iter().all(|&a| a));
+        for iterations in [1, 2] {
+            let expected = reference_tangential(&topology, &points, &affected, iterations);
+            let found = tangential_target(&topology, &points, &affected, iterations);
+            assert_eq!(found, expected, "{iterations} iterations");
+            let unmoved = (0..count).filter(|&v| !affected[v]);
+            assert!(unmoved.clone().all(|v| found[v] == points[v]));
+            assert!((0..count).any(|v| found[v] != points[v]));
+        }
+    }
 }
