@@ -313,14 +313,21 @@ impl CollisionResolver {
     /// interest.
     fn region_around(&self, topology: &Topology, pairs: &[[u32; 2]]) -> Vec<bool> {
         let mut region = vertices_of_faces(topology, pairs);
+        // Ring by ring from the faces' vertices (the neighbour relation is symmetric).
+        let mut ring: Vec<u32> = (0..region.len() as u32)
+            .filter(|&v| region[v as usize])
+            .collect();
         for _ in 0..FOCUS_RINGS {
-            let previous = region.clone();
-            for (v, inside) in region.iter_mut().enumerate() {
-                *inside |= topology
-                    .neighbors(v as u32)
-                    .iter()
-                    .any(|&n| previous[n as usize]);
+            let mut next = Vec::new();
+            for &v in &ring {
+                for &n in topology.neighbors(v) {
+                    if !region[n as usize] {
+                        region[n as usize] = true;
+                        next.push(n);
+                    }
+                }
             }
+            ring = next;
         }
         if let Some(roi) = &self.roi {
             for (inside, &r) in region.iter_mut().zip(roi) {
