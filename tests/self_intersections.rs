@@ -269,3 +269,84 @@ fn tiny_meshes() {
         assert_equals_brute_force(&topology, &points, &format!("{faces} faces"));
     }
 }
+
+/// `base` with the vertices `moves(v)` at `other`.
+fn mixed(base: &[DVec3], other: &[DVec3], moves: impl Fn(usize) -> bool) -> Vec<DVec3> {
+    (0..base.len())
+        .map(|v| if moves(v) { other[v] } else { base[v] })
+        .collect()
+}
+
+#[test]
+fn checker_refits_partial_changes_as_a_fresh_check() {
+    // One checker, each state a partial change of the last (one vertex, a scattering, a share
+    // of the vertices, a region, the resolver's own result, all but one, none), through the full
+    // and the near check in turn: each must equal the one-shot checks of that state.
+    let file = "MakeHuman_female_game_engine_subdiv1.glb";
+    let mut rig = character_rig::rig(file, &Settings::default());
+    let character_rig::PlainPose {
+        topology,
+        mush,
+        full,
+    } = rig.plain_pose(0, 9.0);
+    let mut out = vec![Vec3::ZERO; rig.character.mesh.positions.len()];
+    let bones = rig.bones(0, 9.0);
+    rig.ours.evaluate(&bones, &mut out).expect("evaluate");
+    let resolved: Vec<DVec3> = rig
+        .ours
+        .welded_positions()
+        .iter()
+        .map(|p| p.as_dvec3())
+        .collect();
+    let n = full.len();
+    let mut rng = Lcg(41);
+    let scattered: Vec<bool> = (0..n).map(|_| rng.unit() < 0.01).collect();
+    let share: Vec<bool> = (0..n).map(|_| rng.unit() < 0.2).collect();
+    let region = |p: DVec3| p.distance(full[1234]) < 0.15 * f64::from(rig.diagonal);
+    let mut checker = SelfIntersectionChecker::new(&topology);
+    let mut state = full.clone();
+    let steps: Vec<(&str, Vec<DVec3>)> = vec![
+        ("full", full.clone()),
+        ("one vertex", mixed(&full, &mush, |v| v == 777)),
+        ("1% scattered", mixed(&full, &mush, |v| scattered[v])),
+        ("20% scattered", mixed(&full, &mush, |v| share[v])),
+        ("a region", mixed(&full, &mush, |v| region(full[v]))),
+        ("resolved", resolved.clone()),
+        ("all but one", mixed(&mush, &full, |v| v == 5)),
+        ("unchanged", mixed(&mush, &full, |v| v == 5)),
+        ("back", full.clone()),
+    ];
+    for (round, (name, next)) in steps.into_iter().enumerate() {
+        let moved = state.iter().zip(&next).filter(|(a, b)| a != b).count();
+        let label = format!("{name} ({moved} moved)");
+        // The focus of the resolver's near check: every vertex of a face with a moved one.
+        let mut focus = vec![false; n];
+        for f in 0..topology.face_count() {
+            let corners = topology.face(f);
+            if corners
+                .iter()
+                .any(|&v| state[v as usize] != next[v as usize])
+            {
+                corners.iter().for_each(|&v| focus[v as usize] = true);
+            }
+        }
+        let expected = intersecting_face_pairs_near(&topology, &next, &focus);
+        let near = checker.intersecting_pairs_near(&topology, &next, &focus);
+        assert_same_pairs(&near, &expected, &format!("{label}: near"));
+        if round % 2 == 0 {
+            let expected = intersecting_face_pairs(&topology, &next);
+            let found = checker.intersecting_pairs(&topology, &next);
+            assert_same_pairs(&found, &expected, &format!("{label}: full"));
+        }
+        state = next;
+    }
+}
+
+#[test]
+#[should_panic(expected = "one position per welded vertex")]
+fn checker_refuses_points_of_another_mesh() {
+    let topology = random_topology(5, 150, 300);
+    let mut checker = SelfIntersectionChecker::new(&topology);
+    let points = cube_points(&mut Lcg(1), 149);
+    checker.intersecting_pairs(&topology, &points);
+}

@@ -98,12 +98,18 @@ impl Node {
     fn of_boxes(boxes: impl IntoIterator<Item = Box32>) -> Self {
         let mut node = Self::EMPTY;
         for (lane, b) in boxes.into_iter().enumerate() {
-            for axis in 0..3 {
-                node.min[axis][lane] = b.min[axis];
-                node.max[axis][lane] = b.max[axis];
-            }
+            node.set(lane, b);
         }
         node
+    }
+
+    /// Sets the box of child `lane`.
+    #[inline]
+    fn set(&mut self, lane: usize, b: Box32) {
+        for axis in 0..3 {
+            self.min[axis][lane] = b.min[axis];
+            self.max[axis][lane] = b.max[axis];
+        }
     }
 
     /// The box of child `lane`.
@@ -248,6 +254,24 @@ impl BoxTree {
         self.above_root = refit_levels(&mut self.levels, self.order.len(), item_box);
     }
 
+    /// Sets the boxes of the items marked in `marks` (made by [`BoxTree::marks`] on this
+    /// tree) and of the nodes above them, keeping every other box: when only the marked
+    /// items' boxes changed since the last refit, the tree ends as [`BoxTree::refit`] would
+    /// leave it, for work in proportion to the marked items.
+    ///
+    /// # Panics
+    /// If `marks` was not made on a tree of this shape.
+    pub fn refit_marked(&mut self, marks: &Marks, item_box: impl Fn(usize) -> Box32 + Sync) {
+        let same_shape = marks.levels.len() == self.levels.len()
+            && (marks.levels.iter().zip(&self.levels)).all(|(m, n)| m.len() == n.len());
+        assert!(
+            same_shape,
+            "BoxTree::refit_marked: marks of a tree of this shape"
+        );
+        let lanes = |level: usize, node: usize| u32::from(marks.levels[level][node]);
+        self.above_root = refit_lanes(&mut self.levels, lanes, item_box);
+    }
+
     /// Number of items.
     pub fn len(&self) -> usize {
         self.order.len()
@@ -317,17 +341,36 @@ impl BoxTree {
     /// for [`BoxTree::marked_self_overlaps`].
     pub fn marks(&self, marked: impl Fn(usize) -> bool + Sync) -> Marks {
         let count = self.order.len();
+        let leaves = (0..self.levels.first().map_or(0, Vec::len))
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                let items = i * WIDTH..(i * WIDTH + WIDTH).min(count);
+                items.fold(0u8, |m, k| m | u8::from(marked(k)) << (k - i * WIDTH))
+            })
+            .collect();
+        self.marks_above(leaves)
+    }
+
+    /// The marks of [`BoxTree::marks`] with the items at leaf positions `positions` marked
+    /// (repeats allowed): work in proportion to their number rather than to the tree's.
+    ///
+    /// # Panics
+    /// If a position is not one of this tree's.
+    pub fn marks_at(&self, positions: impl IntoIterator<Item = usize>) -> Marks {
+        let mut leaves = vec![0u8; self.levels.first().map_or(0, Vec::len)];
+        for k in positions {
+            assert!(k < self.order.len(), "BoxTree::marks_at: a leaf position");
+            leaves[k / WIDTH] |= 1 << (k % WIDTH);
+        }
+        self.marks_above(leaves)
+    }
+
+    /// The marks of every level from those of the leaves.
+    fn marks_above(&self, leaves: Vec<u8>) -> Marks {
         let mut levels: Vec<Vec<u8>> = Vec::with_capacity(self.levels.len());
-        if let Some(leaves) = self.levels.first() {
-            let leaf_marks = (0..leaves.len())
-                .into_par_iter()
-                .with_min_len(256)
-                .map(|i| {
-                    let items = i * WIDTH..(i * WIDTH + WIDTH).min(count);
-                    items.fold(0u8, |m, k| m | u8::from(marked(k)) << (k - i * WIDTH))
-                })
-                .collect();
-            levels.push(leaf_marks);
+        if !leaves.is_empty() {
+            levels.push(leaves);
         }
         while levels.len() < self.levels.len() {
             let below = &levels[levels.len() - 1];
@@ -419,28 +462,59 @@ fn refit_levels(
     count: usize,
     item_box: impl Fn(usize) -> Box32 + Sync,
 ) -> Node {
+    // Every child a node has: all WIDTH lanes but in the last node of a level.
+    let sizes: Vec<usize> = std::iter::once(count)
+        .chain(levels.iter().map(Vec::len))
+        .collect();
+    let present = |level: usize, node: usize| {
+        let children = (sizes[level] - node * WIDTH).min(WIDTH);
+        (1u32 << children) - 1
+    };
+    refit_lanes(levels, present, item_box)
+}
+
+/// Sets, bottom-up and in parallel, the boxes of the children `lanes(level, node)` (bits) of
+/// every node of `levels`, keeping the others: on the leaves from `item_box(k)` for leaf
+/// position `k`, above them from the boxes of the nodes below. Returns the node above the
+/// root (empty when there are no items).
+fn refit_lanes(
+    levels: &mut [Vec<Node>],
+    lanes: impl Fn(usize, usize) -> u32 + Sync,
+    item_box: impl Fn(usize) -> Box32 + Sync,
+) -> Node {
     let Some(leaves) = levels.first_mut() else {
         return Node::EMPTY;
     };
-    leaves
-        .par_iter_mut()
-        .with_min_len(256)
-        .enumerate()
-        .for_each(|(i, node)| {
-            let items = i * WIDTH..(i * WIDTH + WIDTH).min(count);
-            *node = Node::of_boxes(items.map(&item_box));
-        });
+    refit_level(leaves, 256, |i| lanes(0, i), &item_box);
     for level in 1..levels.len() {
         let (below, above) = levels.split_at_mut(level);
-        above[0]
-            .par_iter_mut()
-            .with_min_len(64)
-            .zip(below[level - 1].par_chunks(WIDTH))
-            .for_each(|(node, children)| {
-                *node = Node::of_boxes(children.iter().map(Node::bounds));
-            });
+        let below = &below[level - 1];
+        let child_box = |k: usize| below[k].bounds();
+        refit_level(&mut above[0], 64, |i| lanes(level, i), &child_box);
     }
     Node::of_boxes([levels[levels.len() - 1][0].bounds()])
+}
+
+/// Sets child `lane` of node `i` of `nodes` to `child_box(WIDTH * i + lane)` for the lanes of
+/// `lanes(i)`, in parallel tasks of at least `min_len` nodes.
+fn refit_level(
+    nodes: &mut [Node],
+    min_len: usize,
+    lanes: impl Fn(usize) -> u32 + Sync,
+    child_box: &(impl Fn(usize) -> Box32 + Sync),
+) {
+    nodes
+        .par_iter_mut()
+        .with_min_len(min_len)
+        .enumerate()
+        .for_each(|(i, node)| {
+            let mut mask = lanes(i);
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                node.set(lane, child_box(i * WIDTH + lane));
+            }
+        });
 }
 
 /// One traversal: tree `a` against tree `b` (the same tree when `same`).
@@ -638,6 +712,60 @@ mod tests {
                 "marked, n = {n}"
             );
         }
+    }
+
+    /// Every bound of every node of `tree`, as bits (so that -0 and 0 differ).
+    fn node_bits(tree: &BoxTree) -> Vec<u32> {
+        let nodes = tree.levels.iter().flatten().chain([&tree.above_root]);
+        nodes
+            .flat_map(|n| n.min.iter().chain(&n.max).flat_map(|v| v.to_array()))
+            .map(f32::to_bits)
+            .collect()
+    }
+
+    #[test]
+    fn marked_refit_equals_full_refit() {
+        for n in [0, 1, 3, 4, 5, 17, 100, 2000] {
+            let (first, second) = (boxes(n, 3 + n as u64), boxes(n, 77 + n as u64));
+            let tree = BoxTree::build(&first);
+            let order = tree.order().to_vec();
+            for modulus in [1, 2, 7, 50, 5000] {
+                // Items whose id is a multiple of `modulus` move to their second box.
+                let moves = |id: u32| (id as usize).is_multiple_of(modulus);
+                let fitted: Vec<Box32> = (0..n)
+                    .map(|i| if moves(i as u32) { second[i] } else { first[i] })
+                    .map(|b| Box32::outward(&b))
+                    .collect();
+                let item_box = |k: usize| fitted[order[k] as usize];
+                let mut full = tree.clone();
+                full.refit(item_box);
+                let moved: Vec<usize> = (0..n).filter(|&k| moves(order[k])).collect();
+                let marks = tree.marks_at(moved.iter().copied().chain(moved.first().copied()));
+                let by_flag = tree.marks(|k| moves(order[k]));
+                assert_eq!(marks.levels, by_flag.levels, "n = {n}, modulus {modulus}");
+                assert_eq!(marks.above_root, by_flag.above_root);
+                let mut marked = tree.clone();
+                marked.refit_marked(&marks, item_box);
+                assert_eq!(node_bits(&marked), node_bits(&full), "n = {n}, {modulus}");
+                // And back: only the same items move again.
+                let back = |k: usize| Box32::outward(&first[order[k] as usize]);
+                marked.refit_marked(&marks, back);
+                assert_eq!(
+                    node_bits(&marked),
+                    node_bits(&tree),
+                    "n = {n}, {modulus} back"
+                );
+            }
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "marks of a tree of this shape")]
+    fn marked_refit_refuses_marks_of_another_shape() {
+        let mut tree = BoxTree::build(&boxes(100, 1));
+        let other = BoxTree::build(&boxes(20, 2));
+        let marks = other.marks_at([3]);
+        tree.refit_marked(&marks, |_| Box32::outward(&Aabb::EMPTY));
     }
 
     #[test]

@@ -6,10 +6,17 @@
 //! layout). The layout and the topology being fixed, the triangle pairs of faces sharing a
 //! welded vertex (most box-overlap candidates, and always skipped) are found once per pair
 //! of leaves ([`NeighbourMasks`]), and the traversal drops them with one mask.
+//!
+//! The checker keeps the points its boxes were last fitted to, and each check compares the
+//! new points with them bit for bit: when few moved (the resolver's near check of a state that
+//! differs from the last full check at the vertices a sweep moved), only the triangles with a
+//! moved corner and the nodes above them are refitted. The caller promises nothing, so a
+//! stale box cannot happen: a point that differs in any bit counts as moved.
 
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::csr::{Csr, csr};
 use super::neighbour_masks::NeighbourMasks;
 use super::sorted_unique;
 use super::triangle_tree::{Entry, PosedMesh, TriangleTree, decide};
@@ -20,6 +27,10 @@ use crate::topology::Topology;
 /// Points per parallel task when the point boxes are made.
 const POINTS_PER_TASK: usize = 2048;
 
+/// Above one moved point in this many, every box is refitted (the marks of the triangles to
+/// refit then cost more than they save).
+const FULL_REFIT_SHARE: usize = 4;
+
 /// The exact static self-intersection check of one topology, reused across poses (see the
 /// module documentation): same answers as [`super::intersecting_face_pairs`] and
 /// [`super::intersecting_face_pairs_near`].
@@ -29,8 +40,14 @@ pub struct SelfIntersectionChecker {
     tree: BoxTree,
     /// The triangles in leaf order.
     entries: Vec<Entry>,
-    /// Storage for the point boxes, reused by every check.
+    /// Per welded vertex, the leaf positions of the triangles with that corner.
+    corner_positions: Csr,
+    /// The points the boxes were last fitted to, one per welded vertex.
+    fitted: Vec<DVec3>,
+    /// The box of each of `fitted` ([`Box32::outward`]), reused by every check.
     point_boxes: Vec<Box32>,
+    /// Storage for the flags of the points that moved since the last fit.
+    moved: Vec<bool>,
     /// The neighbouring triangle pairs of every pair of leaves (none: each candidate pair is
     /// tested instead).
     neighbours: Option<NeighbourMasks>,
@@ -53,10 +70,17 @@ impl SelfIntersectionChecker {
         let all: Vec<u32> = (0..topology.triangles.len() as u32).collect();
         let (tree, entries) = TriangleTree::build(&mesh, &all).into_parts();
         let neighbours = NeighbourMasks::new(topology, tree.order());
+        let corners = entries
+            .iter()
+            .enumerate()
+            .flat_map(|(k, entry)| entry.corners().map(|v| (v, k as u32)));
         Self {
             tree,
+            corner_positions: csr(points.len(), corners),
             entries,
+            fitted: points.to_vec(),
             point_boxes: mesh.into_point_boxes(),
+            moved: vec![false; points.len()],
             neighbours: Some(neighbours),
         }
     }
@@ -102,7 +126,7 @@ impl SelfIntersectionChecker {
             "one focus flag per welded vertex"
         );
         let mesh = self.refit(topology, points);
-        let marks = self.tree.marks(|k| self.entries[k].touches(focus));
+        let marks = self.marks_of(focus);
         let found = self.traverse(&mesh, Some(&marks));
         self.point_boxes = mesh.into_point_boxes();
         sorted_unique(found)
@@ -134,8 +158,10 @@ impl SelfIntersectionChecker {
         found.concat()
     }
 
-    /// The mesh at `points`, with the hierarchy's boxes refitted to it (the point boxes are
-    /// this checker's storage, lent to the mesh until it is given back).
+    /// The mesh at `points`, with the hierarchy's boxes refitted to it: only the triangles
+    /// with a corner that moved since the last fit, and the nodes above them, unless many
+    /// moved (the point boxes are this checker's storage, lent to the mesh until it is given
+    /// back).
     fn refit<'a>(&mut self, topology: &'a Topology, points: &'a [DVec3]) -> PosedMesh<'a> {
         assert_eq!(
             topology.triangles.len(),
@@ -147,30 +173,71 @@ impl SelfIntersectionChecker {
             topology.vertex_count(),
             "SelfIntersectionChecker: one position per welded vertex"
         );
-        let mut point_boxes = std::mem::take(&mut self.point_boxes);
-        point_boxes.resize(points.len(), Box32::outward(&Aabb::EMPTY));
-        let bounds = fill_point_boxes(&mut point_boxes, points);
-        let mesh = PosedMesh::from_point_boxes(topology, points, point_boxes, &bounds);
+        assert_eq!(
+            points.len(),
+            self.fitted.len(),
+            "SelfIntersectionChecker: the vertex count it was made for"
+        );
+        let (bounds, moved) = self.move_points(points);
+        let mesh = PosedMesh::from_point_boxes(
+            topology,
+            points,
+            std::mem::take(&mut self.point_boxes),
+            &bounds,
+        );
         let entries = &self.entries;
-        self.tree.refit(|k| mesh.entry_box32(&entries[k]));
+        let entry_box = |k: usize| mesh.entry_box32(&entries[k]);
+        if moved * FULL_REFIT_SHARE > points.len() {
+            self.tree.refit(entry_box);
+        } else if moved > 0 {
+            let marks = self.marks_of(&self.moved);
+            self.tree.refit_marked(&marks, entry_box);
+        }
         mesh
+    }
+
+    /// The marks ([`BoxTree::marks`]) of the triangles with a corner flagged in `flags` (one
+    /// per welded vertex), in time proportional to the flagged vertices' triangles.
+    fn marks_of(&self, flags: &[bool]) -> Marks {
+        let flagged = (flags.iter().enumerate()).filter_map(|(v, &flag)| flag.then_some(v));
+        let positions = flagged.flat_map(|v| self.corner_positions.row(v));
+        self.tree.marks_at(positions.map(|&k| k as usize))
+    }
+
+    /// Sets the fitted points that differ from `points` in any bit (and their boxes) to them,
+    /// flagging them in `moved`; returns the box of all points and how many moved.
+    fn move_points(&mut self, points: &[DVec3]) -> (Aabb, usize) {
+        let size = POINTS_PER_TASK;
+        self.fitted
+            .par_chunks_mut(size)
+            .zip(self.point_boxes.par_chunks_mut(size))
+            .zip(self.moved.par_chunks_mut(size))
+            .zip(points.par_chunks(size))
+            .map(|(((fitted, boxes), moved), points)| move_chunk(fitted, boxes, moved, points))
+            .reduce(|| (Aabb::EMPTY, 0), |a, b| (a.0.union(&b.0), a.1 + b.1))
     }
 }
 
-/// Sets `boxes[v]` to the single-precision box of `points[v]` ([`Box32::outward`]); returns
-/// the box of all points.
-fn fill_point_boxes(boxes: &mut [Box32], points: &[DVec3]) -> Aabb {
-    boxes
-        .par_iter_mut()
-        .zip(points)
-        .with_min_len(POINTS_PER_TASK)
-        .fold(
-            || Aabb::EMPTY,
-            |bounds, (out, &p)| {
-                let point = Aabb::of_points([p]);
-                *out = Box32::outward(&point);
-                bounds.union(&point)
-            },
-        )
-        .reduce(|| Aabb::EMPTY, |a, b| a.union(&b))
+/// [`SelfIntersectionChecker::move_points`] on one run of points: `fitted[v]` and `boxes[v]`
+/// set to `points[v]` and its box where it differs in any bit, `moved[v]` whether it did;
+/// returns the box of `points` and how many moved.
+fn move_chunk(
+    fitted: &mut [DVec3],
+    boxes: &mut [Box32],
+    moved: &mut [bool],
+    points: &[DVec3],
+) -> (Aabb, usize) {
+    let bits = |p: &DVec3| p.to_array().map(f64::to_bits);
+    let (mut bounds, mut count) = (Aabb::EMPTY, 0);
+    for (((fitted, point_box), flag), p) in fitted.iter_mut().zip(boxes).zip(moved).zip(points) {
+        let point = Aabb::of_points([*p]);
+        bounds = bounds.union(&point);
+        *flag = bits(fitted) != bits(p);
+        if *flag {
+            *fitted = *p;
+            *point_box = Box32::outward(&point);
+            count += 1;
+        }
+    }
+    (bounds, count)
 }

@@ -5,6 +5,7 @@
 
 use rayon::prelude::*;
 
+use super::csr::csr;
 use crate::ccd::box_tree::WIDTH;
 use crate::topology::Topology;
 
@@ -134,37 +135,6 @@ impl NeighbourMasks {
             u32::MAX
         }
     }
-}
-
-/// A compressed sparse row table: row `r` holds the values paired with `r`, in input order.
-struct Csr {
-    offsets: Vec<u32>,
-    values: Vec<u32>,
-}
-
-impl Csr {
-    /// The values of row `r`.
-    fn row(&self, r: usize) -> &[u32] {
-        &self.values[self.offsets[r] as usize..self.offsets[r + 1] as usize]
-    }
-}
-
-/// The table of `rows` rows holding `entries` (row, value).
-fn csr(rows: usize, entries: impl Iterator<Item = (u32, u32)> + Clone) -> Csr {
-    let mut offsets = vec![0u32; rows + 1];
-    for (r, _) in entries.clone() {
-        offsets[r as usize + 1] += 1;
-    }
-    for r in 0..rows {
-        offsets[r + 1] += offsets[r];
-    }
-    let mut next = offsets.clone();
-    let mut values = vec![0; offsets[rows] as usize];
-    for (r, value) in entries {
-        values[next[r as usize] as usize] = value;
-        next[r as usize] += 1;
-    }
-    Csr { offsets, values }
 }
 
 #[cfg(test)]

@@ -157,9 +157,9 @@ impl Entry {
         }
     }
 
-    /// Whether a corner is flagged in `flags` (one per welded vertex).
-    pub(crate) fn touches(&self, flags: &[bool]) -> bool {
-        self.vertices.iter().any(|&v| flags[v as usize])
+    /// The welded corners.
+    pub(crate) fn corners(&self) -> [u32; 3] {
+        self.vertices
     }
 }
 
