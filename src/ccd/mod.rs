@@ -10,6 +10,8 @@
 //! - [`focused`]: the sweep's broad phase: sorted candidates of a focus region, from one
 //!   swept box per vertex.
 //! - [`radix`]: a radix sort of integer keys gathered in chunks.
+//! - [`split_order`]: recursive median splits at powers of two, the box tree's order when it
+//!   is laid out once (the static self-intersection checker).
 //! - [`focus`]: the split of a search restricted to a focus region (flagged items and the
 //!   others that may meet them).
 
@@ -21,3 +23,4 @@ pub mod morton;
 pub mod narrow;
 pub mod occupancy;
 pub mod radix;
+pub mod split_order;

@@ -1,6 +1,8 @@
 //! The static self-intersection check of one mesh at many poses: the hierarchy's layout (the
-//! Morton order of the triangles, the nodes) is made once from a reference pose, and each
-//! check only refits its boxes to the new positions and traverses it. A deformed character
+//! order of the triangles, the nodes) is made once from a reference pose, and each check only
+//! refits its boxes to the new positions and traverses it. Made once, the order can afford
+//! recursive median splits ([`split_order`]) rather than the per-frame trees' Morton order:
+//! tighter nodes, about half the node pairs to test on MakeHuman. A deformed character
 //! stays spatially coherent, so the reference order stays good; the answer does not depend on
 //! the order at all (the traversal reports every pair of overlapping boxes, whatever the
 //! layout). The layout and the topology being fixed, the triangle pairs of faces sharing a
@@ -13,15 +15,16 @@
 //! moved corner and the nodes above them are refitted. The caller promises nothing, so a
 //! stale box cannot happen: a point that differs in any bit counts as moved.
 
-use glam::DVec3;
+use glam::{DVec3, Vec3A};
 use rayon::prelude::*;
 
 use super::csr::{Csr, csr};
 use super::neighbour_masks::NeighbourMasks;
 use super::sorted_unique;
-use super::triangle_tree::{Entry, PosedMesh, TriangleTree, decide};
+use super::triangle_tree::{Entry, PosedMesh, decide};
 use crate::ccd::box_tree::{Box32, BoxTree, Marks};
 use crate::ccd::broad::Aabb;
+use crate::ccd::split_order::split_order;
 use crate::topology::Topology;
 
 /// Points per parallel task when the point boxes are made.
@@ -36,7 +39,7 @@ const FULL_REFIT_SHARE: usize = 4;
 /// [`super::intersecting_face_pairs_near`].
 #[derive(Clone, Debug, Default)]
 pub struct SelfIntersectionChecker {
-    /// Every triangle, in the reference pose's Morton order.
+    /// Every triangle, in the split order of the reference pose.
     tree: BoxTree,
     /// The triangles in leaf order.
     entries: Vec<Entry>,
@@ -67,8 +70,18 @@ impl SelfIntersectionChecker {
     /// The checker of `topology` with the layout of the pose `points` (one per welded vertex).
     pub fn with_layout_of(topology: &Topology, points: &[DVec3]) -> Self {
         let mesh = PosedMesh::new(topology, points);
-        let all: Vec<u32> = (0..topology.triangles.len() as u32).collect();
-        let (tree, entries) = TriangleTree::build(&mesh, &all).into_parts();
+        let centres: Vec<Vec3A> = (0..topology.triangles.len() as u32)
+            .into_par_iter()
+            .map(|t| {
+                let b = mesh.triangle_box32(t);
+                (b.min + b.max) * 0.5
+            })
+            .collect();
+        let mut tree = BoxTree::with_order(split_order(&centres));
+        let entries: Vec<Entry> = (tree.order().par_iter())
+            .map(|&t| Entry::of(topology, t))
+            .collect();
+        tree.refit(|k| mesh.entry_box32(&entries[k]));
         let neighbours = NeighbourMasks::new(topology, tree.order());
         let corners = entries
             .iter()

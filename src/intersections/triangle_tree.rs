@@ -184,11 +184,6 @@ impl TriangleTree {
         Self { tree, entries }
     }
 
-    /// The hierarchy and the entries in its leaf order.
-    pub(crate) fn into_parts(self) -> (BoxTree, Vec<Entry>) {
-        (self.tree, self.entries)
-    }
-
     /// The hierarchy (for counting the box-overlap candidates).
     pub fn box_tree(&self) -> &BoxTree {
         &self.tree
