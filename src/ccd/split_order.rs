@@ -10,49 +10,57 @@ use glam::Vec3A;
 /// Items per cell below which a split runs on the calling thread.
 const PARALLEL_ITEMS: usize = 4096;
 
+/// An item's centre with its id, moved together (no lookup per comparison).
+#[derive(Clone, Copy, Debug)]
+struct Item {
+    centre: Vec3A,
+    id: u32,
+}
+
 /// The item ids `0..centres.len()` in the split order of their centres (see the module
 /// documentation); ties broken by id, so the order depends only on the centres.
 pub fn split_order(centres: &[Vec3A]) -> Vec<u32> {
-    let mut order: Vec<u32> = (0..centres.len() as u32).collect();
-    split(&mut order, centres, centres.len().next_power_of_two());
-    order
+    let mut items: Vec<Item> = (centres.iter().enumerate())
+        .map(|(id, &centre)| Item {
+            centre,
+            id: id as u32,
+        })
+        .collect();
+    split(&mut items, centres.len().next_power_of_two());
+    items.into_iter().map(|item| item.id).collect()
 }
 
 /// Orders `items`, a run of at most `capacity` (a power of two) items starting at a multiple
 /// of `capacity`: the first `capacity / 2` are those of lowest centre along the axis on which
 /// the centres spread most, and each half is ordered in the same way.
-fn split(items: &mut [u32], centres: &[Vec3A], capacity: usize) {
+fn split(items: &mut [Item], capacity: usize) {
     let half = capacity / 2;
     if items.len() <= 1 {
         return;
     }
     if items.len() <= half {
-        return split(items, centres, half);
+        return split(items, half);
     }
-    let axis = widest_axis(items, centres);
-    let key = |&id: &u32| (centres[id as usize][axis], id);
+    let axis = widest_axis(items);
     items.select_nth_unstable_by(half, |a, b| {
-        let ((x, i), (y, j)) = (key(a), key(b));
-        x.total_cmp(&y).then(i.cmp(&j))
+        let (x, y) = (a.centre[axis], b.centre[axis]);
+        x.total_cmp(&y).then(a.id.cmp(&b.id))
     });
     let (low, high) = items.split_at_mut(half);
     if capacity >= PARALLEL_ITEMS {
-        rayon::join(|| split(low, centres, half), || split(high, centres, half));
+        rayon::join(|| split(low, half), || split(high, half));
     } else {
-        split(low, centres, half);
-        split(high, centres, half);
+        split(low, half);
+        split(high, half);
     }
 }
 
 /// The axis along which the centres of `items` spread most.
-fn widest_axis(items: &[u32], centres: &[Vec3A]) -> usize {
-    let (min, max) =
-        items
-            .iter()
-            .fold((Vec3A::INFINITY, Vec3A::NEG_INFINITY), |(min, max), &id| {
-                let c = centres[id as usize];
-                (min.min(c), max.max(c))
-            });
+fn widest_axis(items: &[Item]) -> usize {
+    let (min, max) = items.iter().fold(
+        (Vec3A::INFINITY, Vec3A::NEG_INFINITY),
+        |(min, max), item| (min.min(item.centre), max.max(item.centre)),
+    );
     let extent = (max - min).to_array();
     (0..3).fold(0, |best, axis| {
         if extent[axis] > extent[best] {
