@@ -157,9 +157,9 @@ impl Entry {
         }
     }
 
-    /// Whether a corner is flagged in `flags` (one per welded vertex).
-    pub(crate) fn touches(&self, flags: &[bool]) -> bool {
-        self.vertices.iter().any(|&v| flags[v as usize])
+    /// The welded corners.
+    pub(crate) fn corners(&self) -> [u32; 3] {
+        self.vertices
     }
 }
 
@@ -182,11 +182,6 @@ impl TriangleTree {
             .map(|&k| Entry::of(mesh.topology, ids[k as usize]))
             .collect();
         Self { tree, entries }
-    }
-
-    /// The hierarchy and the entries in its leaf order.
-    pub(crate) fn into_parts(self) -> (BoxTree, Vec<Entry>) {
-        (self.tree, self.entries)
     }
 
     /// The hierarchy (for counting the box-overlap candidates).
