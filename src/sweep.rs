@@ -172,8 +172,8 @@ impl CollisionResolver {
         let clock = Instant::now();
         self.timings = ResolveTimings::default();
         self.collisions.clear();
-        let mush: Vec<DVec3> = mush.iter().map(|p| p.as_dvec3()).collect();
-        let full: Vec<DVec3> = positions.iter().map(|p| p.as_dvec3()).collect();
+        let mush: Vec<DVec3> = mush.par_iter().map(|p| p.as_dvec3()).collect();
+        let full: Vec<DVec3> = positions.par_iter().map(|p| p.as_dvec3()).collect();
         let fresh = self.new_intersections(topology, &full);
         report.event_count = 0;
         report.frozen_vertex_count = 0;
@@ -194,13 +194,15 @@ impl CollisionResolver {
                 let roi = self.roi.clone();
                 current = self.resolve_within(topology, &mush, &full, roi, &mut scales, report);
             }
-            for (out, p) in positions.iter_mut().zip(&current) {
-                *out = p.as_vec3();
-            }
+            positions
+                .par_iter_mut()
+                .zip(&current)
+                .for_each(|(out, p)| *out = p.as_vec3());
         }
-        for (out, &a) in self.delta_scales.iter_mut().zip(&scales) {
-            *out = a as f32;
-        }
+        self.delta_scales
+            .par_iter_mut()
+            .zip(&scales)
+            .for_each(|(out, &a)| *out = a as f32);
         report.min_delta_scale = self.delta_scales.iter().copied().fold(1.0, f32::min);
         // Every event counts, the quality passes' included, so the report agrees with
         // `collisions()`.
@@ -223,14 +225,15 @@ impl CollisionResolver {
         self.focus = focus;
         let main = self.run_sweep(topology, mush, full);
         // A vertex without a delta has nothing to scale: its stop time means nothing.
-        for v in 0..mush.len() {
-            scales[v] = if mush[v] == full[v] {
+        scales.par_iter_mut().enumerate().for_each(|(v, a)| {
+            *a = if mush[v] == full[v] {
                 1.0
             } else {
                 main.stop[v]
             };
-        }
+        });
         let mut current: Vec<DVec3> = (0..mush.len())
+            .into_par_iter()
             .map(|v| point_at(mush[v], full[v], scales[v]))
             .collect();
         report.frozen_vertex_count = scales.iter().filter(|&&a| a < 1.0).count() as u64;
@@ -279,10 +282,11 @@ impl CollisionResolver {
         current: &[DVec3],
     ) -> Vec<[u32; 2]> {
         let clock = Instant::now();
-        let moved: Vec<bool> = current.iter().zip(full).map(|(c, f)| c != f).collect();
+        let moved: Vec<bool> = current.par_iter().zip(full).map(|(c, f)| c != f).collect();
         let corners = |f: usize| topology.face(f);
         let face_count = topology.face_count();
         let changed_face: Vec<bool> = (0..face_count)
+            .into_par_iter()
             .map(|f| corners(f).iter().any(|&v| moved[v as usize]))
             .collect();
         // Every corner of a changed face, so each triangle of such a face is in the focus.
@@ -431,21 +435,27 @@ impl CollisionResolver {
         let target_scales =
             quality::smoothed_scales(topology, scales, iterations, self.focus.as_deref());
         let target: Vec<DVec3> = (0..mush.len())
+            .into_par_iter()
             .map(|v| point_at(mush[v], full[v], target_scales[v]))
             .collect();
         let moving: Vec<bool> = (0..current.len())
+            .into_par_iter()
             .map(|v| current[v] != target[v])
             .collect();
         let pairs: Vec<Pair> = near
-            .into_iter()
+            .into_par_iter()
             .filter(|pair| pair.vertices.iter().any(|&v| moving[v as usize]))
             .collect();
         self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
         let pass = self.run_sweep_over(topology, current, &target, Some(pairs));
-        for v in 0..scales.len() {
-            scales[v] += pass.stop[v] * (target_scales[v] - scales[v]);
-            current[v] = point_at(current[v], target[v], pass.stop[v]);
-        }
+        scales
+            .par_iter_mut()
+            .zip(current.par_iter_mut())
+            .enumerate()
+            .for_each(|(v, (scale, point))| {
+                *scale += pass.stop[v] * (target_scales[v] - *scale);
+                *point = point_at(*point, target[v], pass.stop[v]);
+            });
         self.collisions.extend_from_slice(&pass.events);
     }
 
@@ -463,9 +473,9 @@ impl CollisionResolver {
         let target = quality::tangential_target(topology, current, &affected, iterations);
         self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
         let pass = self.run_pass(topology, current, &target);
-        for v in 0..current.len() {
-            current[v] = point_at(current[v], target[v], pass.stop[v]);
-        }
+        current.par_iter_mut().enumerate().for_each(|(v, point)| {
+            *point = point_at(*point, target[v], pass.stop[v]);
+        });
         self.collisions.extend_from_slice(&pass.events);
     }
 }

@@ -9,6 +9,7 @@
 //!   shrinking the surface.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::topology::Topology;
 
@@ -53,6 +54,7 @@ fn flagged(count: usize, flags: Option<&[bool]>) -> Vec<u32> {
 /// Vertices whose scale, or a neighbour's, is below 1 (the regions collision changed).
 pub fn affected_vertices(topology: &Topology, scales: &[f64], roi: Option<&[bool]>) -> Vec<bool> {
     (0..scales.len())
+        .into_par_iter()
         .map(|v| {
             let inside = roi.is_none_or(|r| r[v]);
             let lowered = |u: u32| scales[u as usize] < 1.0;
