@@ -76,9 +76,16 @@ pub fn tangential_target(
         .into_iter()
         .filter(|&v| !topology.neighbors(v).is_empty())
         .collect();
+    // Only the triangles at an affected vertex shape the normals used.
+    let triangles: Vec<[u32; 3]> = topology
+        .triangles
+        .iter()
+        .filter(|t| t.iter().any(|&v| affected[v as usize]))
+        .copied()
+        .collect();
     let mut current = positions.to_vec();
     for _ in 0..iterations {
-        let normals = vertex_normals(&topology.triangles, &current, affected);
+        let normals = vertex_normals(&triangles, &current);
         // All moves of one iteration read the previous iteration's positions.
         let moved: Vec<DVec3> = ids
             .iter()
@@ -87,7 +94,7 @@ pub fn tangential_target(
                 let sum: DVec3 = neighbors.iter().map(|&n| current[n as usize]).sum();
                 let own = current[v as usize];
                 let offset = sum / neighbors.len() as f64 - own;
-                let n = normals[v as usize];
+                let n = normals[v as usize].normalize_or_zero();
                 let tangential = offset - n * n.dot(offset);
                 own + tangential * TANGENTIAL_STEP
             })
@@ -99,22 +106,16 @@ pub fn tangential_target(
     current
 }
 
-/// Area-weighted unit vertex normals of the vertices flagged in `wanted` (zero where
-/// undefined, and at the others).
-fn vertex_normals(triangles: &[[u32; 3]], positions: &[DVec3], wanted: &[bool]) -> Vec<DVec3> {
+/// Area-weighted vertex normals (not normalised) from `triangles`: the exact sums of their
+/// normals at each corner, in triangle order.
+fn vertex_normals(triangles: &[[u32; 3]], positions: &[DVec3]) -> Vec<DVec3> {
     let mut normals = vec![DVec3::ZERO; positions.len()];
     for t in triangles {
-        if !t.iter().any(|&v| wanted[v as usize]) {
-            continue;
-        }
         let [a, b, c] = t.map(|v| positions[v as usize]);
         let n = (b - a).cross(c - a);
         for &v in t {
             normals[v as usize] += n;
         }
-    }
-    for n in &mut normals {
-        *n = n.normalize_or_zero();
     }
     normals
 }
@@ -166,8 +167,10 @@ mod tests {
     fn reference_tangential(t: &Topology, p: &[DVec3], affected: &[bool], it: u32) -> Vec<DVec3> {
         let mut current = p.to_vec();
         for _ in 0..it {
-            let everywhere = vec![true; p.len()];
-            let normals = vertex_normals(&t.triangles, &current, &everywhere);
+            let normals: Vec<DVec3> = vertex_normals(&t.triangles, &current)
+                .into_iter()
+                .map(DVec3::normalize_or_zero)
+                .collect();
             let previous = current.clone();
             for v in (0..p.len()).filter(|&v| affected[v]) {
                 let nb = t.neighbors(v as u32);
