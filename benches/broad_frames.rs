@@ -191,6 +191,7 @@ fn main() {
                 end: &case.end,
                 triangles: &triangles,
                 edges: &edges,
+                incidence: None,
             };
             let focus = case.focus.as_deref();
             let time = |f: &(dyn Fn() -> Vec<Pair> + Sync)| {

@@ -2,7 +2,6 @@
 //! that share a (welded) vertex, decided exactly.
 //!
 //! - [`checker`]: the same check of one mesh at many poses, the hierarchy's layout made once.
-//! - `csr`: fixed adjacency tables (vertex to faces, to leaf positions).
 //! - [`exact`]: the exact triangle-triangle test (Shewchuk's adaptive predicates).
 //! - `neighbour_masks`: per pair of leaves of a fixed layout, the triangle pairs of faces
 //!   sharing a welded vertex, for the checker to skip.
@@ -16,7 +15,6 @@
 //! pairs whose boxes are disjoint, and the filter only answers where it is certain.
 
 pub mod checker;
-mod csr;
 pub mod exact;
 pub mod filter;
 mod neighbour_masks;

@@ -22,6 +22,8 @@ pub mod capi;
 /// cbindgen:ignore
 pub mod ccd;
 /// cbindgen:ignore
+mod csr;
+/// cbindgen:ignore
 pub mod deformer;
 /// cbindgen:ignore
 pub mod error;

@@ -21,7 +21,7 @@ use std::time::Instant;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
-use crate::ccd::broad::{SweptMesh, triangle_edges};
+use crate::ccd::broad::{ElementIncidence, SweptMesh, triangle_edges};
 use crate::deformer::EvaluationReport;
 use crate::error::{Error, Result};
 use crate::intersections::{SelfIntersectionChecker, faces_intersect};
@@ -93,6 +93,8 @@ pub struct CollisionResolver {
     params: SweepParams,
     /// Every edge of the triangulation (diagonals of polygons included).
     edges: Vec<[u32; 2]>,
+    /// The triangles and edges at each welded vertex, for the focused broad phases.
+    incidence: ElementIncidence,
     rest: RestOverlaps,
     /// The exact static check, its hierarchy laid out once from the rest pose.
     checker: SelfIntersectionChecker,
@@ -129,6 +131,7 @@ impl CollisionResolver {
             max_iterations: settings.ccd_max_iterations as u64,
             slack: 1e-9 * diagonal,
         };
+        let edges = triangle_edges(&topology.triangles);
         let roi = settings.mask.as_ref().map(|mask| {
             let mut inside = vec![false; topology.vertex_count()];
             for (input, &welded) in topology.weld_map.iter().enumerate() {
@@ -141,7 +144,8 @@ impl CollisionResolver {
             collisions: Vec::new(),
             settings: settings.clone(),
             params,
-            edges: triangle_edges(&topology.triangles),
+            incidence: ElementIncidence::new(topology.vertex_count(), &topology.triangles, &edges),
+            edges,
             rest: RestOverlaps::new(topology),
             checker: SelfIntersectionChecker::new(topology),
             roi,
@@ -382,6 +386,7 @@ impl CollisionResolver {
             end,
             triangles: &topology.triangles,
             edges: &self.edges,
+            incidence: Some(&self.incidence),
         };
         let rest = &self.rest;
         let verdict = |pair: &Pair| {

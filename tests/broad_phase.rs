@@ -9,7 +9,7 @@ mod test_rng;
 use std::collections::HashMap;
 
 use deltamush::ccd::broad::{
-    Aabb, Candidates, SweptMesh, focused_candidates, focused_triangle_pairs,
+    Aabb, Candidates, ElementIncidence, SweptMesh, focused_candidates, focused_triangle_pairs,
     overlapping_triangle_pairs, shares_vertex, swept_candidates, triangle_edges,
 };
 use deltamush::ccd::focused::sorted_candidates;
@@ -97,6 +97,7 @@ fn bvh_equals_brute_force_on_random_meshes() {
             end: &end,
             triangles: &tris,
             edges: &edges,
+            incidence: None,
         };
         for keep_static in [false, true] {
             let mut fast = swept_candidates(&mesh, margin, keep_static);
@@ -120,6 +121,7 @@ fn focused_candidates_are_the_pairs_touching_the_focus() {
         end: &end,
         triangles: &tris,
         edges: &edges,
+        incidence: None,
     };
     let focus: Vec<bool> = (0..start.len())
         .map(|v| v % 7 == 0 || (200..260).contains(&v))
@@ -315,6 +317,7 @@ fn sorted_candidates_equal_the_general_search_on_a_posed_character() {
         full,
     } = rig.plain_pose(0, 9.0);
     let edges = triangle_edges(&topology.triangles);
+    let incidence = ElementIncidence::new(full.len(), &topology.triangles, &edges);
     let margin = 1e-4 * f64::from(rig.diagonal);
     // The main sweep's focus: a slab of the body; the passes move a few of its vertices.
     let height = |p: &DVec3| p.y;
@@ -336,6 +339,7 @@ fn sorted_candidates_equal_the_general_search_on_a_posed_character() {
         end: &full,
         triangles: &topology.triangles,
         edges: &edges,
+        incidence: None,
     };
     let pass = SweptMesh {
         start: &full,
@@ -359,6 +363,13 @@ fn sorted_candidates_equal_the_general_search_on_a_posed_character() {
         let found = sorted_candidates(mesh, margin, focus).to_candidates();
         assert!(!found.is_empty(), "{name}: no candidate");
         assert_eq!(found, general(mesh, focus), "{name}");
+        // The near elements gathered from the incidence instead of a scan: the same pairs.
+        let gathered = SweptMesh {
+            incidence: Some(&incidence),
+            ..*mesh
+        };
+        let with_incidence = sorted_candidates(&gathered, margin, focus).to_candidates();
+        assert_eq!(with_incidence, found, "{name}: with the incidence");
         if name.starts_with("pass") {
             let focus = focus.expect("a focus");
             assert_eq!(
@@ -419,6 +430,7 @@ fn large_far_triangles_across_the_focus_are_found() {
             end: &end,
             triangles: &triangles,
             edges: &edges,
+            incidence: None,
         };
         for margin in [0.0, 0.05] {
             let found = sorted_candidates(&mesh, margin, Some(&focus)).to_candidates();
@@ -429,6 +441,17 @@ fn large_far_triangles_across_the_focus_are_found() {
                 "seed {seed}: no large triangle met"
             );
             assert_eq!(found, expected, "seed {seed}, margin {margin}");
+            let incidence = ElementIncidence::new(start.len(), &triangles, &edges);
+            let gathered = SweptMesh {
+                incidence: Some(&incidence),
+                ..mesh
+            };
+            let with_incidence = sorted_candidates(&gathered, margin, Some(&focus));
+            assert_eq!(
+                with_incidence.to_candidates(),
+                expected,
+                "seed {seed}: incidence"
+            );
         }
     }
 }

@@ -312,6 +312,7 @@ fn a_sweep_over_more_pairs_than_the_broad_phase_gives_the_same_result() {
         end: &end,
         triangles: &topology.triangles,
         edges: &edges,
+        incidence: None,
     };
     let params = SweepParams {
         min_separation: 1e-3,

@@ -17,6 +17,7 @@ use rayon::prelude::*;
 use crate::ccd::box_tree::BoxTree;
 use crate::ccd::focus::FocusSplit;
 use crate::ccd::occupancy::Occupancy;
+use crate::csr::{Csr, csr};
 
 /// An axis-aligned box; `min > max` on an axis means empty.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -246,6 +247,66 @@ pub struct SweptMesh<'a> {
     pub triangles: &'a [[u32; 3]],
     /// Edges (vertex ids) tested against each other, usually every edge of the triangles.
     pub edges: &'a [[u32; 2]],
+    /// The triangles and edges at each vertex, if known ([`ElementIncidence::new`] of these
+    /// triangles and edges): a focused broad phase then lists the elements around its focus
+    /// without scanning the whole mesh.
+    pub incidence: Option<&'a ElementIncidence>,
+}
+
+/// For every vertex, the triangles and the edges it is a corner of (ascending ids).
+#[derive(Clone, Debug, Default)]
+pub struct ElementIncidence {
+    triangles: Csr,
+    edges: Csr,
+    /// Triangle and edge counts it was made for.
+    counts: (usize, usize),
+}
+
+impl ElementIncidence {
+    /// The incidence of `triangles` and `edges` over `vertex_count` vertices.
+    pub fn new(vertex_count: usize, triangles: &[[u32; 3]], edges: &[[u32; 2]]) -> Self {
+        let of_triangles = triangles
+            .iter()
+            .enumerate()
+            .flat_map(|(t, c)| c.iter().map(move |&v| (v, t as u32)));
+        let of_edges = edges
+            .iter()
+            .enumerate()
+            .flat_map(|(e, c)| c.iter().map(move |&v| (v, e as u32)));
+        Self {
+            triangles: csr(vertex_count, of_triangles),
+            edges: csr(vertex_count, of_edges),
+            counts: (triangles.len(), edges.len()),
+        }
+    }
+
+    /// The triangles with a corner among `vertices`, ascending.
+    pub fn triangles_at(&self, vertices: &[u32]) -> Vec<u32> {
+        gathered(&self.triangles, vertices)
+    }
+
+    /// The edges with an end among `vertices`, ascending.
+    pub fn edges_at(&self, vertices: &[u32]) -> Vec<u32> {
+        gathered(&self.edges, vertices)
+    }
+
+    /// Whether this is the incidence of a mesh with these element counts (and vertex count).
+    pub fn fits(&self, mesh: &SweptMesh<'_>) -> bool {
+        self.counts == (mesh.triangles.len(), mesh.edges.len())
+            && self.triangles.rows() == mesh.start.len()
+    }
+}
+
+/// The values of the rows `rows` of `table`, ascending and unique.
+fn gathered(table: &Csr, rows: &[u32]) -> Vec<u32> {
+    let mut ids: Vec<u32> = rows
+        .iter()
+        .flat_map(|&r| table.row(r as usize))
+        .copied()
+        .collect();
+    ids.sort_unstable();
+    ids.dedup();
+    ids
 }
 
 impl<'a> SweptMesh<'a> {
@@ -256,6 +317,7 @@ impl<'a> SweptMesh<'a> {
             end: positions,
             triangles,
             edges: &[],
+            incidence: None,
         }
     }
 
@@ -598,6 +660,7 @@ mod tests {
             end: &end,
             triangles: &triangles,
             edges: &edges,
+            incidence: None,
         };
         let found = swept_candidates(&mesh, 0.0, false);
         assert_eq!(found.vertex_face, vec![[0, 0]]);

@@ -26,6 +26,10 @@ const FOCUS: u8 = 1;
 /// Flag of a moving vertex, or of an element with one.
 const MOVES: u8 = 2;
 
+/// The near elements are gathered from the mesh's incidence when the focus holds at most
+/// this fraction (its inverse) of the vertices, else found by a scan of every element.
+const GATHER_FRACTION: usize = 4;
+
 /// Sorted pairs `[a, b]` stored as keys `(a << shift) | b`.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct KeyList {
@@ -217,12 +221,28 @@ impl NearSets {
         let vertex_ids = flagged_ids(mesh.start.len() as u32, |v| {
             near(vertices.flags[v as usize])
         });
-        let triangle_ids = flagged_ids(mesh.triangles.len() as u32, |t| {
-            near(vertices.flags(mesh.triangles[t as usize]))
-        });
-        let edge_ids = flagged_ids(mesh.edges.len() as u32, |e| {
-            near(vertices.flags(mesh.edges[e as usize]))
-        });
+        let (triangle_ids, edge_ids) = match mesh.incidence {
+            // A small focus: its elements from the incidence, without a scan of the mesh.
+            Some(incidence) if vertex_ids.len() * GATHER_FRACTION <= mesh.start.len() => {
+                assert!(incidence.fits(mesh), "the incidence of another mesh");
+                rayon::join(
+                    || incidence.triangles_at(&vertex_ids),
+                    || incidence.edges_at(&vertex_ids),
+                )
+            }
+            _ => rayon::join(
+                || {
+                    flagged_ids(mesh.triangles.len() as u32, |t| {
+                        near(vertices.flags(mesh.triangles[t as usize]))
+                    })
+                },
+                || {
+                    flagged_ids(mesh.edges.len() as u32, |e| {
+                        near(vertices.flags(mesh.edges[e as usize]))
+                    })
+                },
+            ),
+        };
         let (vertices, triangles, edges) =
             three_sides(mesh, vertices, (vertex_ids, triangle_ids, edge_ids));
         Self {

@@ -18,13 +18,13 @@
 use glam::{DVec3, Vec3A};
 use rayon::prelude::*;
 
-use super::csr::{Csr, csr};
 use super::neighbour_masks::NeighbourMasks;
 use super::sorted_unique;
 use super::triangle_tree::{Entry, PosedMesh, decide};
 use crate::ccd::box_tree::{Box32, BoxTree, Marks};
 use crate::ccd::broad::Aabb;
 use crate::ccd::split_order::split_order;
+use crate::csr::{Csr, csr};
 use crate::topology::Topology;
 
 /// Points per parallel task when the point boxes are made.

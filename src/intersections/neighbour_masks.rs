@@ -5,8 +5,8 @@
 
 use rayon::prelude::*;
 
-use super::csr::csr;
 use crate::ccd::box_tree::WIDTH;
+use crate::csr::csr;
 use crate::topology::Topology;
 
 /// Leaves per parallel task when the masks are made.

@@ -32,6 +32,7 @@ impl SceneFrames {
             end: &self.end,
             triangles: &self.triangles,
             edges,
+            incidence: None,
         }
     }
 }

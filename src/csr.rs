@@ -1,5 +1,5 @@
-//! A compressed sparse row table of `u32` values: the fixed adjacency the checks look up
-//! (vertex to faces, face to leaf positions, vertex to leaf positions).
+//! A compressed sparse row table of `u32` values: the fixed adjacency the checks and the
+//! broad phase look up (vertex to faces, to leaf positions, to triangles and edges).
 
 /// A compressed sparse row table: row `r` holds the values paired with `r`, in input order.
 #[derive(Clone, Debug, Default)]
@@ -11,6 +11,11 @@ pub(crate) struct Csr {
 }
 
 impl Csr {
+    /// Number of rows.
+    pub(crate) fn rows(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
     /// The values of row `r`.
     pub(crate) fn row(&self, r: usize) -> &[u32] {
         &self.values[self.offsets[r] as usize..self.offsets[r + 1] as usize]
