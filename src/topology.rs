@@ -644,3 +644,25 @@ impl UnionFind {
 
 #[cfg(test)]
 mod tests;
+
+/// An `n x n` vertex grid of unit quads in the xy plane, vertex `i` at height `height(i)`
+/// (unit tests' mesh).
+#[cfg(test)]
+pub(crate) fn quad_grid(n: u32, height: impl Fn(u32) -> f32) -> Topology {
+    let positions: Vec<Vec3> = (0..n * n)
+        .map(|i| Vec3::new((i % n) as f32, (i / n) as f32, height(i)))
+        .collect();
+    let mut indices = Vec::new();
+    for y in 0..n - 1 {
+        for x in 0..n - 1 {
+            let i = y * n + x;
+            indices.extend([i, i + 1, i + n + 1, i + n]);
+        }
+    }
+    let sizes = vec![4; indices.len() / 4];
+    let faces = FaceList {
+        sizes: Some(&sizes),
+        indices: &indices,
+    };
+    Topology::build(&positions, faces, DEFAULT_WELD_TOLERANCE).unwrap()
+}

@@ -7,28 +7,7 @@ use glam::Vec3;
 
 /// An `n x n` vertex grid of unit quads in the xy plane, with a bump at `bump`.
 fn grid(n: u32, bump: u32) -> Topology {
-    let positions: Vec<Vec3> = (0..n * n)
-        .map(|i| {
-            Vec3::new(
-                (i % n) as f32,
-                (i / n) as f32,
-                if i == bump { 1.0 } else { 0.0 },
-            )
-        })
-        .collect();
-    let mut indices = Vec::new();
-    for y in 0..n - 1 {
-        for x in 0..n - 1 {
-            let i = y * n + x;
-            indices.extend([i, i + 1, i + n + 1, i + n]);
-        }
-    }
-    let sizes = vec![4; indices.len() / 4];
-    let faces = FaceList {
-        sizes: Some(&sizes),
-        indices: &indices,
-    };
-    Topology::build(&positions, faces, DEFAULT_WELD_TOLERANCE).unwrap()
+    crate::topology::quad_grid(n, |i| if i == bump { 1.0 } else { 0.0 })
 }
 
 fn settings(weights: SmoothingWeights, step: f32) -> SmoothingSettings {

@@ -123,28 +123,10 @@ fn vertex_normals(triangles: &[[u32; 3]], positions: &[DVec3]) -> Vec<DVec3> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::topology::{DEFAULT_WELD_TOLERANCE, FaceList};
-    use glam::Vec3;
 
     /// A wavy `n x n` grid of quads, its welded positions in double precision.
     fn wavy_grid(n: u32) -> (Topology, Vec<DVec3>) {
-        let height = |i: u32| ((i * 7919) % 13) as f32 * 0.05;
-        let positions: Vec<Vec3> = (0..n * n)
-            .map(|i| Vec3::new((i % n) as f32, (i / n) as f32, height(i)))
-            .collect();
-        let mut indices = Vec::new();
-        for y in 0..n - 1 {
-            for x in 0..n - 1 {
-                let i = y * n + x;
-                indices.extend([i, i + 1, i + n + 1, i + n]);
-            }
-        }
-        let sizes = vec![4; indices.len() / 4];
-        let faces = FaceList {
-            sizes: Some(&sizes),
-            indices: &indices,
-        };
-        let topology = Topology::build(&positions, faces, DEFAULT_WELD_TOLERANCE).unwrap();
+        let topology = crate::topology::quad_grid(n, |i| ((i * 7919) % 13) as f32 * 0.05);
         let points = topology.positions.iter().map(|p| p.as_dvec3()).collect();
         (topology, points)
     }
