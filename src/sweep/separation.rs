@@ -287,44 +287,72 @@ fn split(kind: CollisionKind, x: &[DVec3; 4]) -> (&[DVec3], &[DVec3]) {
     }
 }
 
-/// Which side of the other element along unit `axis` the first lies on, by more than `gap`:
-/// +1 above, -1 below, 0 neither.
-fn side_along(axis: DVec3, kind: CollisionKind, x: &[DVec3; 4], gap: f64) -> i32 {
+/// Which side of the other element along `gauge`'s axis the first lies on, by more than its
+/// gap: +1 above, -1 below, 0 neither.
+fn side_along(gauge: &Gauge, kind: CollisionKind, x: &[DVec3; 4]) -> i32 {
     let (a, b) = split(kind, x);
-    side_of_extents(axis, a.iter(), b.iter(), gap)
+    gauge.side(
+        extent_along(gauge.axis, a.iter()),
+        extent_along(gauge.axis, b.iter()),
+    )
 }
 
-/// Which side of the other element along unit `axis` the first lies on by more than `gap`,
-/// wherever each corner is on its segment from `start` to `end`: +1 above, -1 below, 0
+/// Which side of the other element along `gauge`'s axis the first lies on by more than its
+/// gap, wherever each corner is on its segment from `start` to `end`: +1 above, -1 below, 0
 /// neither. Every point of an element is then a convex combination of its corners' segment
 /// ends, so the extents of those ends bound the element's however its corners stop.
 fn hull_side_along(
-    axis: DVec3,
+    gauge: &Gauge,
     kind: CollisionKind,
     start: &[DVec3; 4],
     end: &[DVec3; 4],
-    gap: f64,
 ) -> i32 {
-    let (a0, b0) = split(kind, start);
-    let (a1, b1) = split(kind, end);
-    side_of_extents(axis, a0.iter().chain(a1), b0.iter().chain(b1), gap)
+    let split = match kind {
+        CollisionKind::VertexFace => 1,
+        CollisionKind::EdgeEdge => 2,
+    };
+    // Lowest and highest of each element's segment ends along the axis (fixed size, so the
+    // loop unrolls).
+    let mut extents = [(f64::INFINITY, f64::NEG_INFINITY); 2];
+    for k in 0..4 {
+        let (s, e) = (gauge.axis.dot(start[k]), gauge.axis.dot(end[k]));
+        let side = &mut extents[usize::from(k >= split)];
+        *side = (side.0.min(s.min(e)), side.1.max(s.max(e)));
+    }
+    gauge.side(extents[0], extents[1])
 }
 
-/// +1 when the points of `first` all lie above those of `second` along unit `axis` by more
-/// than `gap`, -1 when all below, 0 otherwise.
-fn side_of_extents<'p>(
+/// A fixed direction, not normalised, and the gap to beat along it. Extents along the raw axis
+/// are `|axis|` times the true ones, so a gap `g` is beaten when `d > g |axis|`; compared in
+/// squares, that needs no square root nor division.
+struct Gauge {
     axis: DVec3,
-    first: impl Iterator<Item = &'p DVec3>,
-    second: impl Iterator<Item = &'p DVec3>,
-    gap: f64,
-) -> i32 {
-    let ((a_lo, a_hi), (b_lo, b_hi)) = (extent_along(axis, first), extent_along(axis, second));
-    if a_lo - b_hi > gap {
-        1
-    } else if b_lo - a_hi > gap {
-        -1
-    } else {
-        0
+    /// `(g |axis|)^2`.
+    gap_squared: f64,
+}
+
+impl Gauge {
+    /// The gauge of `axis` for gap `gap >= 0`; `None` for a zero or non-finite axis, or one so
+    /// short that the squared gap underflows (no side can be decided along it).
+    fn new(axis: DVec3, gap: f64) -> Option<Self> {
+        let length_squared = axis.length_squared();
+        let gap_squared = gap * gap * length_squared;
+        let usable =
+            length_squared > 0.0 && length_squared.is_finite() && (gap_squared > 0.0 || gap == 0.0);
+        usable.then_some(Self { axis, gap_squared })
+    }
+
+    /// +1 when the extent `first` (lowest, highest) lies above `second` by more than the
+    /// gap, -1 when below, 0 otherwise.
+    fn side(&self, (a_lo, a_hi): (f64, f64), (b_lo, b_hi): (f64, f64)) -> i32 {
+        let beats = |d: f64| d > 0.0 && d * d > self.gap_squared;
+        if beats(a_lo - b_hi) {
+            1
+        } else if beats(b_lo - a_hi) {
+            -1
+        } else {
+            0
+        }
     }
 }
 
@@ -348,9 +376,9 @@ pub fn hull_separated(
     contact: f64,
     slack: f64,
 ) -> bool {
-    axes.iter().any(|axis| {
-        let axis = axis.normalize_or_zero();
-        axis != DVec3::ZERO && hull_side_along(axis, kind, start, end, contact + slack) != 0
+    axes.iter().any(|&axis| {
+        Gauge::new(axis, contact + slack)
+            .is_some_and(|gauge| hull_side_along(&gauge, kind, start, end) != 0)
     })
 }
 
@@ -384,12 +412,10 @@ pub fn axis_separated(
     slack: f64,
 ) -> bool {
     let separates = |axis: DVec3| {
-        let axis = axis.normalize_or_zero();
-        if axis == DVec3::ZERO {
-            return false;
-        }
-        let first = side_along(axis, kind, start, contact + slack);
-        first != 0 && first == side_along(axis, kind, end, contact + slack)
+        Gauge::new(axis, contact + slack).is_some_and(|gauge| {
+            let first = side_along(&gauge, kind, start);
+            first != 0 && first == side_along(&gauge, kind, end)
+        })
     };
     if separates(plane_normal(kind, start)) || separates(start_gap) {
         return true;
