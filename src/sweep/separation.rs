@@ -97,26 +97,22 @@ pub fn closest_between_segments(p0: DVec3, p1: DVec3, q0: DVec3, q1: DVec3) -> (
     let (a, b, c) = (u.dot(u), u.dot(v), v.dot(v));
     let (d, e) = (u.dot(w), v.dot(w));
     let denom = a * c - b * b;
-    // Closest points of the two lines, clamped to the first segment, then the second.
-    let s = if denom > 1e-12 * a * c {
-        ((b * e - c * d) / denom).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let t = if c > 0.0 {
-        ((b * s + e) / c).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let s = if a > 0.0 {
-        ((b * t - d) / a).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    // The alternating clamp is exact except for (near-)parallel segments, where an endpoint
-    // against the other segment is the answer; the best of all candidates is the closest.
+    let crossing = denom > 1e-12 * a * c;
+    if !crossing {
+        return closest_between_near_parallel(p0, p1, q0, q1);
+    }
+    // Closest points of the two lines, clamped to the first segment, then the second, then
+    // the first again: exact for segments that are not (nearly) parallel.
+    let s = ((b * e - c * d) / denom).clamp(0.0, 1.0);
+    let t = ((b * s + e) / c).clamp(0.0, 1.0);
+    let s = ((b * t - d) / a).clamp(0.0, 1.0);
+    (p0 + u * s, q0 + v * t)
+}
+
+/// [`closest_between_segments`] for (nearly) parallel or degenerate segments: an endpoint
+/// against the other segment is the answer; the best of all candidates is the closest.
+fn closest_between_near_parallel(p0: DVec3, p1: DVec3, q0: DVec3, q1: DVec3) -> (DVec3, DVec3) {
     [
-        (p0 + u * s, q0 + v * t),
         (p0, closest_on_segment(p0, q0, q1)),
         (p1, closest_on_segment(p1, q0, q1)),
         (closest_on_segment(q0, p0, p1), q0),
@@ -567,6 +563,32 @@ mod tests {
             }
         }
         assert!(claimed > 300, "{claimed} pairs proved apart");
+    }
+
+    #[test]
+    fn segment_distance_is_the_minimum_over_the_first_segment() {
+        // For random and nearly parallel segment pairs, the distance equals a dense search
+        // over points of the first segment, each against its exact closest point on the
+        // second (the distance to a segment is convex along the first: the dense minimum is
+        // within a step's reach of the true one).
+        let mut next = uniform_in_unit_cube_coordinates(31);
+        for round in 0..400 {
+            let [p0, p1, q0] = [(); 3].map(|_| DVec3::new(next(), next(), next()));
+            let q1 = if round % 4 == 0 {
+                // Nearly parallel to the first segment.
+                q0 + (p1 - p0) * next() + DVec3::splat(1e-9 * next())
+            } else {
+                DVec3::new(next(), next(), next())
+            };
+            let found = segment_segment_distance(p0, p1, q0, q1);
+            let steps = 4000;
+            let dense = (0..=steps)
+                .map(|i| point_segment_distance(p0.lerp(p1, i as f64 / steps as f64), q0, q1))
+                .fold(f64::INFINITY, f64::min);
+            let reach = (p1 - p0).length() / steps as f64;
+            assert!(found <= dense + 1e-12, "{round}: {found} > {dense}");
+            assert!(dense - found <= reach + 1e-12, "{round}: {found} < {dense}");
+        }
     }
 
     #[test]
