@@ -46,6 +46,9 @@ pub mod sweep;
 /// cbindgen:ignore
 pub mod topology;
 
+#[cfg(test)]
+mod test_rng;
+
 pub use deformer::Deformer;
 pub use error::{Error, Result};
 pub use settings::Settings;

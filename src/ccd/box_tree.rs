@@ -615,6 +615,7 @@ impl<F: Fn(u32, u32, u32) -> u32> Walk<'_, F> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Lcg;
     use glam::DVec3;
 
     fn cube(at: DVec3, size: f64) -> Aabb {
@@ -626,13 +627,8 @@ mod tests {
 
     /// Random-ish boxes from a small generator.
     fn boxes(n: usize, seed: u64) -> Vec<Aabb> {
-        let mut s = seed;
-        let mut unit = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = Lcg(seed);
+        let mut unit = || rng.unit();
         (0..n)
             .map(|_| {
                 let at = DVec3::new(unit(), unit(), unit()) * 10.0;

@@ -150,6 +150,7 @@ fn any_cell(lo: Cell, hi: Cell, mut f: impl FnMut(usize) -> bool) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Lcg;
 
     fn cube(at: [f64; 3], size: f64) -> Aabb {
         let at = DVec3::from_array(at);
@@ -161,13 +162,8 @@ mod tests {
 
     #[test]
     fn rows_hold_the_same_cells_as_single_cells() {
-        let mut s = 11u64;
-        let mut cell = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((s >> 33) % (CELLS as u64 + 2)) as u8
-        };
+        let mut rng = Lcg(11);
+        let mut cell = || rng.below(CELLS as u64 + 2) as u8;
         for _ in 0..2_000 {
             let lo = [cell(), cell(), cell()];
             let hi = [cell(), cell(), cell()];
@@ -194,13 +190,8 @@ mod tests {
             cube([1.0, 1.0, 1.0], 0.0),
         ];
         let grid = Occupancy::new(&marked);
-        let mut s = 7u64;
-        let mut unit = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 1.2 - 0.1
-        };
+        let mut rng = Lcg(7);
+        let mut unit = || rng.unit() * 1.2 - 0.1;
         let mut rejected = 0;
         for _ in 0..20_000 {
             let q = cube([unit(), unit(), unit()], unit().abs() * 0.05);

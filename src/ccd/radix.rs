@@ -86,16 +86,12 @@ impl Digit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Lcg;
 
     #[test]
     fn sorts_like_the_standard_sort() {
-        let mut s = 11u64;
-        let mut next = |bits: u32| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 20) & ((1u64 << bits) - 1)
-        };
+        let mut rng = Lcg(11);
+        let mut next = |bits: u32| (rng.next_u64() >> 20) & ((1u64 << bits) - 1);
         for bits in [1, 5, 12, 13, 33, 36, 44] {
             let chunks: Vec<Vec<u64>> = (0..5)
                 .map(|c| (0..c * 300).map(|_| next(bits)).collect())

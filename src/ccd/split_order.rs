@@ -74,16 +74,12 @@ fn widest_axis(items: &[Item]) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Lcg;
 
     /// Pseudo-random centres.
     fn centres(n: usize, seed: u64) -> Vec<Vec3A> {
-        let mut s = seed;
-        let mut unit = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = Lcg(seed);
+        let mut unit = || (rng.next_u64() >> 40) as f32 / (1u64 << 24) as f32;
         (0..n)
             .map(|_| Vec3A::new(unit() * 10.0, unit(), unit() * 3.0))
             .collect()

@@ -234,6 +234,7 @@ fn point_in_triangle_2d(p: Point2, t: &[Point2; 3]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Lcg;
 
     fn tri(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [DVec3; 3] {
         [a, b, c].map(DVec3::from_array)
@@ -460,18 +461,15 @@ mod tests {
         }
     }
 
-    /// A small linear congruential generator.
-    struct Lcg(u64);
+    /// Random grid points and triangles from the shared generator.
+    trait Cases {
+        /// A grid point with coordinates in -2..=2.
+        fn point(&mut self) -> reference::I3;
+        /// A random triangle, degenerate more often than not.
+        fn triangle(&mut self) -> [reference::I3; 3];
+    }
 
-    impl Lcg {
-        fn below(&mut self, n: u64) -> u64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 33) % n
-        }
-
+    impl Cases for Lcg {
         /// A grid point with coordinates in -2..=2.
         fn point(&mut self) -> reference::I3 {
             [0; 3].map(|_| self.below(5) as i128 - 2)

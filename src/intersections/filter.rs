@@ -171,6 +171,7 @@ fn straddling_triangles_intersect(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Lcg;
 
     fn agree(t: [DVec3; 3], u: [DVec3; 3], scale: FilterScale) -> bool {
         let fast = filtered_triangles_intersect(&t, &u, scale);
@@ -202,13 +203,8 @@ mod tests {
 
     #[test]
     fn agrees_with_the_exact_test_on_random_pairs() {
-        let mut s = 1u64;
-        let mut unit = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = Lcg(1);
+        let mut unit = || rng.unit();
         let scale = FilterScale::of_magnitude(2.0);
         let mut hits = 0;
         for _ in 0..200_000 {

@@ -140,18 +140,14 @@ impl NeighbourMasks {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Lcg;
     use crate::topology::FaceList;
     use glam::Vec3;
 
     /// Faces of 3 to 6 corners over nearby vertices (so many share one), in general position.
     fn topology(seed: u64, vertices: usize, faces: usize) -> Topology {
-        let mut s = seed;
-        let mut next = |n: usize| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((s >> 33) % n as u64) as u32
-        };
+        let mut rng = Lcg(seed);
+        let mut next = |n: usize| rng.below(n as u64) as u32;
         let (mut sizes, mut indices) = (Vec::new(), Vec::new());
         for _ in 0..faces {
             let size = 3 + next(4);

@@ -423,6 +423,7 @@ pub fn axis_separated(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Lcg;
 
     /// Distance by dense sampling of both elements (an upper bound converging to it).
     fn sampled(kind: CollisionKind, x: &[DVec3; 4]) -> f64 {
@@ -453,13 +454,9 @@ mod tests {
     }
 
     /// A deterministic stream of numbers in [-1, 1) (a 64-bit linear congruential generator).
-    fn uniform_in_unit_cube_coordinates(mut seed: u64) -> impl FnMut() -> f64 {
-        move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
+    fn uniform_in_unit_cube_coordinates(seed: u64) -> impl FnMut() -> f64 {
+        let mut rng = Lcg(seed);
+        move || rng.unit() * 2.0 - 1.0
     }
 
     #[test]
