@@ -13,6 +13,7 @@
 //!
 //! `cargo bench --bench broad_frames` (`DM_BENCH_TIMES=9,7`, `DM_BENCH_RUNS=15`).
 
+mod bench_env;
 #[path = "../tests/character_rig/mod.rs"]
 mod character_rig;
 
@@ -157,15 +158,8 @@ fn dumped_cases(dir: &str) -> Vec<Case> {
 
 fn main() {
     let file = "MakeHuman_female_game_engine_subdiv1.glb";
-    let times: Vec<f64> = std::env::var("DM_BENCH_TIMES")
-        .unwrap_or_else(|_| "9,7".into())
-        .split(',')
-        .map(|t| t.trim().parse().expect("a time"))
-        .collect();
-    let runs: usize = std::env::var("DM_BENCH_RUNS")
-        .ok()
-        .and_then(|r| r.parse().ok())
-        .unwrap_or(15);
+    let times: Vec<f64> = bench_env::list("DM_BENCH_TIMES", "9,7");
+    let runs: usize = bench_env::number("DM_BENCH_RUNS", 15);
     let settings = Settings::default();
     let mut rig = character_rig::rig(file, &settings);
     let cases: Vec<Case> = match std::env::var("DM_BROAD_DUMPS") {

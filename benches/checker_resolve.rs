@@ -15,6 +15,7 @@
 //!
 //! `cargo bench --bench checker_resolve` (`DM_BENCH_FILE=...` for another character).
 
+mod bench_env;
 #[path = "../tests/character_rig/mod.rs"]
 mod character_rig;
 
@@ -35,23 +36,10 @@ struct Pose {
     changed: Vec<bool>,
 }
 
-/// The number of `name` in the environment, or `default`.
-fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
-
 /// The topology and the poses of `DM_BENCH_POSES`.
 fn poses() -> (Topology, Vec<Pose>) {
-    let file = std::env::var("DM_BENCH_FILE")
-        .unwrap_or_else(|_| "MakeHuman_female_game_engine_subdiv1.glb".into());
-    let times: Vec<f64> = std::env::var("DM_BENCH_POSES")
-        .unwrap_or_else(|_| "9,7,11,1".into())
-        .split(',')
-        .map(|t| t.trim().parse().expect("a time"))
-        .collect();
+    let file = bench_env::file();
+    let times: Vec<f64> = bench_env::list("DM_BENCH_POSES", "9,7,11,1");
     let mut rig = character_rig::rig(&file, &Settings::default());
     let topology = rig.plain.topology().clone();
     let mut out = vec![Vec3::ZERO; rig.character.mesh.positions.len()];
@@ -124,13 +112,11 @@ fn median(mut values: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    let runs: usize = env_or("DM_BENCH_RUNS", 15);
+    let runs: usize = bench_env::number("DM_BENCH_RUNS", 15);
     let (topology, poses) = poses();
-    let pools: Vec<ThreadPool> = std::env::var("DM_BENCH_THREADS")
-        .unwrap_or_else(|_| "1,2".into())
-        .split(',')
+    let pools: Vec<ThreadPool> = bench_env::list::<usize>("DM_BENCH_THREADS", "1,2")
+        .into_iter()
         .map(|n| {
-            let n: usize = n.trim().parse().expect("a thread count");
             rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()

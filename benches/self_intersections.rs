@@ -18,6 +18,7 @@
 //! `cargo bench --bench self_intersections` (`DM_BENCH_FILE=... DM_BENCH_TIME=7` to change;
 //! `-- none` skips the Criterion part).
 
+mod bench_env;
 #[path = "../tests/character_rig/mod.rs"]
 mod character_rig;
 #[path = "../tests/intersection_reference/mod.rs"]
@@ -42,17 +43,9 @@ type Pose = (f64, Vec<DVec3>);
 /// The topology and the welded positions of plain Delta Mush at the chosen pose, then at each
 /// of `DM_BENCH_POSES` (default 9 and 5 s).
 fn posed() -> (Topology, Vec<DVec3>, Vec<Pose>) {
-    let file = std::env::var("DM_BENCH_FILE")
-        .unwrap_or_else(|_| "MakeHuman_female_game_engine_subdiv1.glb".into());
-    let time: f64 = std::env::var("DM_BENCH_TIME")
-        .ok()
-        .and_then(|t| t.parse().ok())
-        .unwrap_or(9.0);
-    let poses: Vec<f64> = std::env::var("DM_BENCH_POSES")
-        .unwrap_or_else(|_| "9,5".into())
-        .split(',')
-        .map(|t| t.trim().parse().expect("a time"))
-        .collect();
+    let file = bench_env::file();
+    let time: f64 = bench_env::number("DM_BENCH_TIME", 9.0);
+    let poses: Vec<f64> = bench_env::list("DM_BENCH_POSES", "9,5");
     let mut rig = character_rig::rig(&file, &Settings::default());
     let mut pose = |time: f64| -> Vec<DVec3> {
         let bones = rig.bones(0, time);
@@ -98,10 +91,7 @@ fn interleaved(
 /// The one-shot functions against the reusable checker (made once from the rest pose) at
 /// each pose: full check, and focused on the faces of the pairs and on one pair in 100.
 fn checker_table(topology: &Topology, poses: &[Pose], pools: &[ThreadPool]) {
-    let runs: usize = std::env::var("DM_BENCH_RUNS")
-        .ok()
-        .and_then(|r| r.parse().ok())
-        .unwrap_or(9);
+    let runs: usize = bench_env::number("DM_BENCH_RUNS", 9);
     let mut checker = SelfIntersectionChecker::new(topology);
     println!("one-shot (old) against the checker (new), interleaved; medians of {runs} runs, ms");
     println!("| check | threads | pairs | old | new | new / old |");
@@ -138,10 +128,7 @@ fn checker_table(topology: &Topology, poses: &[Pose], pools: &[ThreadPool]) {
 /// shared vertex) against the checker with them (new), interleaved at each pose; and the
 /// time to make the checker.
 fn mask_table(topology: &Topology, poses: &[Pose], pools: &[ThreadPool]) {
-    let runs: usize = std::env::var("DM_BENCH_RUNS")
-        .ok()
-        .and_then(|r| r.parse().ok())
-        .unwrap_or(9);
+    let runs: usize = bench_env::number("DM_BENCH_RUNS", 9);
     for pool in pools {
         let times = (0..runs.min(5)).map(|_| {
             let clock = Instant::now();
@@ -283,10 +270,7 @@ fn phase_row<const N: usize, const TIMED: usize>(
 
 fn self_intersections(c: &mut Criterion) {
     let (topology, points, poses) = posed();
-    let runs: usize = std::env::var("DM_BENCH_RUNS")
-        .ok()
-        .and_then(|r| r.parse().ok())
-        .unwrap_or(9);
+    let runs: usize = bench_env::number("DM_BENCH_RUNS", 9);
     let pools: Vec<ThreadPool> = [1, 2]
         .map(|n| {
             rayon::ThreadPoolBuilder::new()

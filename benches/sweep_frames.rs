@@ -10,6 +10,7 @@
 //! a figure that other processes on a shared machine disturb far less than wall time).
 //! Not criterion: one frame takes far longer than criterion's minimum sample count allows.
 
+mod bench_env;
 #[path = "../tests/character_rig/mod.rs"]
 mod character_rig;
 
@@ -71,27 +72,15 @@ fn run_once(rig: &mut character_rig::Rig, resolver: &mut CollisionResolver, time
 }
 
 fn main() {
-    let file = std::env::var("DM_BENCH_FILE")
-        .unwrap_or_else(|_| "MakeHuman_female_game_engine_subdiv1.glb".into());
-    let times: Vec<f64> = std::env::var("DM_BENCH_TIMES")
-        .unwrap_or_else(|_| "9,7".into())
-        .split(',')
-        .map(|t| t.trim().parse().expect("a time"))
-        .collect();
-    let runs: usize = std::env::var("DM_BENCH_RUNS")
-        .ok()
-        .and_then(|r| r.parse().ok())
-        .unwrap_or(3);
+    let file = bench_env::file();
+    let times: Vec<f64> = bench_env::list("DM_BENCH_TIMES", "9,7");
+    let runs: usize = bench_env::number("DM_BENCH_RUNS", 3);
     println!("{file}, medians of {runs} runs, milliseconds");
     println!(
         "| t | threads | skinning | smoothing | checks | broad | narrow | events | quality | resolve total | whole evaluation | events | focus vertices | widened |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    let thread_counts: Vec<usize> = std::env::var("DM_BENCH_THREADS")
-        .unwrap_or_else(|_| "1,2".into())
-        .split(',')
-        .map(|t| t.trim().parse().expect("a thread count"))
-        .collect();
+    let thread_counts: Vec<usize> = bench_env::list("DM_BENCH_THREADS", "1,2");
     for threads in thread_counts {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -101,16 +90,10 @@ fn main() {
             thread_count: threads as u32,
             ..Settings::default()
         };
-        if let Some(t) = std::env::var("DM_BENCH_TOLERANCE")
-            .ok()
-            .and_then(|t| t.parse().ok())
-        {
+        if let Some(t) = bench_env::optional("DM_BENCH_TOLERANCE") {
             settings.collisions.ccd_tolerance = t;
         }
-        if let Some(n) = std::env::var("DM_BENCH_MAX_ITER")
-            .ok()
-            .and_then(|t| t.parse().ok())
-        {
+        if let Some(n) = bench_env::optional("DM_BENCH_MAX_ITER") {
             settings.collisions.ccd_max_iterations = n;
         }
         let mut rig = character_rig::rig(&file, &settings);

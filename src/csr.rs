@@ -16,6 +16,11 @@ impl Csr {
         self.offsets.len().saturating_sub(1)
     }
 
+    /// Number of values in all rows.
+    pub(crate) fn entries(&self) -> usize {
+        self.values.len()
+    }
+
     /// The values of row `r`.
     pub(crate) fn row(&self, r: usize) -> &[u32] {
         &self.values[self.offsets[r] as usize..self.offsets[r + 1] as usize]

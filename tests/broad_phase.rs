@@ -50,21 +50,22 @@ fn random_motion(
     (start, end, tris)
 }
 
+/// The box of the start and end positions of the vertices `ids`, inflated by `margin`.
+fn swept_box(mesh: &SweptMesh<'_>, ids: &[u32], margin: f64) -> Aabb {
+    let ends = |&v: &u32| [mesh.start[v as usize], mesh.end[v as usize]];
+    Aabb::of_points(ids.iter().flat_map(ends)).inflated(margin)
+}
+
+/// Whether one of the vertices `ids` moves.
+fn any_moves(mesh: &SweptMesh<'_>, ids: &[u32]) -> bool {
+    ids.iter()
+        .any(|&v| mesh.start[v as usize] != mesh.end[v as usize])
+}
+
 /// Every pair the broad phase must return, by testing all pairs.
 fn brute_force(mesh: &SweptMesh<'_>, margin: f64, keep_static: bool) -> Candidates {
-    let bx = |ids: &[u32]| {
-        Aabb::of_points(
-            ids.iter()
-                .flat_map(|&v| [mesh.start[v as usize], mesh.end[v as usize]]),
-        )
-        .inflated(margin)
-    };
-    let moves = |ids: &[u32]| {
-        keep_static
-            || ids
-                .iter()
-                .any(|&v| mesh.start[v as usize] != mesh.end[v as usize])
-    };
+    let bx = |ids: &[u32]| swept_box(mesh, ids, margin);
+    let moves = |ids: &[u32]| keep_static || any_moves(mesh, ids);
     let mut found = Candidates::default();
     for v in 0..mesh.start.len() as u32 {
         for (t, tri) in mesh.triangles.iter().enumerate() {
@@ -253,17 +254,8 @@ fn every_colliding_simulation_pair_is_a_candidate() {
 /// The pairs of `mesh` with a vertex in `focus` and a moving vertex whose boxes overlap, by
 /// testing every focus element against every element.
 fn brute_force_focused(mesh: &SweptMesh<'_>, margin: f64, focus: &[bool]) -> Candidates {
-    let bx = |ids: &[u32]| {
-        Aabb::of_points(
-            ids.iter()
-                .flat_map(|&v| [mesh.start[v as usize], mesh.end[v as usize]]),
-        )
-        .inflated(margin)
-    };
-    let moves = |ids: &[u32]| {
-        ids.iter()
-            .any(|&v| mesh.start[v as usize] != mesh.end[v as usize])
-    };
+    let bx = |ids: &[u32]| swept_box(mesh, ids, margin);
+    let moves = |ids: &[u32]| any_moves(mesh, ids);
     let touches = |ids: &[u32]| ids.iter().any(|&v| focus[v as usize]);
     let tri_boxes: Vec<Aabb> = mesh.triangles.iter().map(|t| bx(t)).collect();
     let edge_boxes: Vec<Aabb> = mesh.edges.iter().map(|e| bx(e)).collect();

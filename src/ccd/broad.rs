@@ -258,8 +258,6 @@ pub struct SweptMesh<'a> {
 pub struct ElementIncidence {
     triangles: Csr,
     edges: Csr,
-    /// Triangle and edge counts it was made for.
-    counts: (usize, usize),
 }
 
 impl ElementIncidence {
@@ -276,7 +274,6 @@ impl ElementIncidence {
         Self {
             triangles: csr(vertex_count, of_triangles),
             edges: csr(vertex_count, of_edges),
-            counts: (triangles.len(), edges.len()),
         }
     }
 
@@ -292,7 +289,9 @@ impl ElementIncidence {
 
     /// Whether this is the incidence of a mesh with these element counts (and vertex count).
     pub fn fits(&self, mesh: &SweptMesh<'_>) -> bool {
-        self.counts == (mesh.triangles.len(), mesh.edges.len())
+        // Every triangle is at three vertices and every edge at two.
+        self.triangles.entries() == 3 * mesh.triangles.len()
+            && self.edges.entries() == 2 * mesh.edges.len()
             && self.triangles.rows() == mesh.start.len()
     }
 }

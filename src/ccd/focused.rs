@@ -93,8 +93,8 @@ pub fn sorted_candidates(
     focus: Option<&[bool]>,
 ) -> SortedCandidates {
     let vertices = VertexBoxes::new(mesh, margin, focus);
-    let near = NearSets::new(mesh, &vertices);
-    let far = FarSets::new(mesh, &vertices, &near, focus.is_none());
+    let near = ElementSets::near(mesh, &vertices);
+    let far = ElementSets::far(mesh, &vertices, &near, focus.is_none());
     let (vertex_face, edge_edge) = rayon::join(
         || vertex_face_pairs(mesh, &near, &far),
         || edge_edge_pairs(mesh, &near, &far),
@@ -207,16 +207,40 @@ impl Side {
     }
 }
 
-/// The elements with a vertex in the focus, of each kind.
-struct NearSets {
+/// Some elements of each kind: the near ones (a vertex in the focus) or the far ones (no
+/// vertex in the focus, but boxes that may meet a near element they can pair with: vertices
+/// near triangles, triangles near vertices, edges near edges).
+struct ElementSets {
     vertices: Side,
     triangles: Side,
     edges: Side,
 }
 
-impl NearSets {
+impl ElementSets {
+    /// The [`Side`]s of the given vertex, triangle and edge ids, built in parallel.
+    fn of(
+        mesh: &SweptMesh<'_>,
+        vertices: &VertexBoxes<'_>,
+        (vertex_ids, triangle_ids, edge_ids): (Vec<u32>, Vec<u32>, Vec<u32>),
+    ) -> Self {
+        let ((vertex_side, triangle_side), edge_side) = rayon::join(
+            || {
+                rayon::join(
+                    || Side::new(vertices, vertex_ids, |v| [v]),
+                    || Side::new(vertices, triangle_ids, |t| mesh.triangles[t as usize]),
+                )
+            },
+            || Side::new(vertices, edge_ids, |e| mesh.edges[e as usize]),
+        );
+        Self {
+            vertices: vertex_side,
+            triangles: triangle_side,
+            edges: edge_side,
+        }
+    }
+
     /// The near elements of `mesh`.
-    fn new(mesh: &SweptMesh<'_>, vertices: &VertexBoxes<'_>) -> Self {
+    fn near(mesh: &SweptMesh<'_>, vertices: &VertexBoxes<'_>) -> Self {
         let near = |flags: u8| flags & FOCUS != 0;
         let vertex_ids = flagged_ids(mesh.start.len() as u32, |v| {
             near(vertices.flags[v as usize])
@@ -243,51 +267,17 @@ impl NearSets {
                 },
             ),
         };
-        let (vertices, triangles, edges) =
-            three_sides(mesh, vertices, (vertex_ids, triangle_ids, edge_ids));
-        Self {
-            vertices,
-            triangles,
-            edges,
-        }
+        Self::of(mesh, vertices, (vertex_ids, triangle_ids, edge_ids))
     }
-}
 
-/// The [`Side`]s of the given vertex, triangle and edge ids, built in parallel.
-fn three_sides(
-    mesh: &SweptMesh<'_>,
-    vertices: &VertexBoxes<'_>,
-    (vertex_ids, triangle_ids, edge_ids): (Vec<u32>, Vec<u32>, Vec<u32>),
-) -> (Side, Side, Side) {
-    let ((vertex_side, triangle_side), edge_side) = rayon::join(
-        || {
-            rayon::join(
-                || Side::new(vertices, vertex_ids, |v| [v]),
-                || Side::new(vertices, triangle_ids, |t| mesh.triangles[t as usize]),
-            )
-        },
-        || Side::new(vertices, edge_ids, |e| mesh.edges[e as usize]),
-    );
-    (vertex_side, triangle_side, edge_side)
-}
-
-/// The elements without a vertex in the focus whose boxes may meet a near element they can
-/// pair with: vertices near triangles, triangles near vertices, edges near edges.
-struct FarSets {
-    vertices: Side,
-    triangles: Side,
-    edges: Side,
-}
-
-impl FarSets {
     /// The far elements of `mesh` against `near` (none when every vertex is in the focus).
-    fn new(
+    fn far(
         mesh: &SweptMesh<'_>,
         vertices: &VertexBoxes<'_>,
-        near: &NearSets,
+        near: &ElementSets,
         everywhere: bool,
     ) -> Self {
-        let (vertex_ids, triangle_ids, edge_ids) = if everywhere {
+        let ids = if everywhere {
             (Vec::new(), Vec::new(), Vec::new())
         } else {
             let g = FarGrids::new(vertices, near);
@@ -301,13 +291,7 @@ impl FarSets {
                 }),
             )
         };
-        let (vertices, triangles, edges) =
-            three_sides(mesh, vertices, (vertex_ids, triangle_ids, edge_ids));
-        Self {
-            vertices,
-            triangles,
-            edges,
-        }
+        Self::of(mesh, vertices, ids)
     }
 }
 
@@ -330,7 +314,7 @@ struct FarGrids {
 
 impl FarGrids {
     /// The grids of `near`.
-    fn new(vertices: &VertexBoxes<'_>, near: &NearSets) -> Self {
+    fn new(vertices: &VertexBoxes<'_>, near: &ElementSets) -> Self {
         let bounds = [&near.vertices, &near.triangles, &near.edges]
             .iter()
             .flat_map(|side| side.boxes())
@@ -413,7 +397,7 @@ fn overlapping_keys(
 
 /// The vertex-face pairs: near vertices against near and far triangles, far vertices against
 /// near triangles.
-fn vertex_face_pairs(mesh: &SweptMesh<'_>, near: &NearSets, far: &FarSets) -> KeyList {
+fn vertex_face_pairs(mesh: &SweptMesh<'_>, near: &ElementSets, far: &ElementSets) -> KeyList {
     let shift = id_bits(mesh.triangles.len());
     let key = |(v, vb, vm): (u32, &Aabb, bool), (t, tb, tm): (u32, &Aabb, bool)| {
         let fresh = (vm || tm) && !mesh.triangles[t as usize].contains(&v);
@@ -430,7 +414,7 @@ fn vertex_face_pairs(mesh: &SweptMesh<'_>, near: &NearSets, far: &FarSets) -> Ke
 }
 
 /// The edge-edge pairs: near edges against each other and against far edges.
-fn edge_edge_pairs(mesh: &SweptMesh<'_>, near: &NearSets, far: &FarSets) -> KeyList {
+fn edge_edge_pairs(mesh: &SweptMesh<'_>, near: &ElementSets, far: &ElementSets) -> KeyList {
     let shift = id_bits(mesh.edges.len());
     let key = |(a, ab, am): (u32, &Aabb, bool), (b, bb, bm): (u32, &Aabb, bool)| {
         let (ea, eb) = (mesh.edges[a as usize], mesh.edges[b as usize]);

@@ -161,10 +161,7 @@ pub fn provably_apart(
 /// The largest displacement of a corner of one element relative to a corner of the other.
 fn relative_reach(kind: CollisionKind, start: &[DVec3; 4], end: &[DVec3; 4]) -> f64 {
     let u: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
-    let split = match kind {
-        CollisionKind::VertexFace => 1,
-        CollisionKind::EdgeEdge => 2,
-    };
+    let split = first_corners(kind);
     let mut reach: f64 = 0.0;
     for a in &u[..split] {
         for b in &u[split..] {
@@ -277,9 +274,14 @@ fn closing_along(
 
 /// The two elements' corners: `(first, second)`.
 fn split(kind: CollisionKind, x: &[DVec3; 4]) -> (&[DVec3], &[DVec3]) {
+    x.split_at(first_corners(kind))
+}
+
+/// How many of a pair's four corners belong to its first element.
+fn first_corners(kind: CollisionKind) -> usize {
     match kind {
-        CollisionKind::VertexFace => (&x[..1], &x[1..]),
-        CollisionKind::EdgeEdge => (&x[..2], &x[2..]),
+        CollisionKind::VertexFace => 1,
+        CollisionKind::EdgeEdge => 2,
     }
 }
 
@@ -303,10 +305,7 @@ fn hull_side_along(
     start: &[DVec3; 4],
     end: &[DVec3; 4],
 ) -> i32 {
-    let split = match kind {
-        CollisionKind::VertexFace => 1,
-        CollisionKind::EdgeEdge => 2,
-    };
+    let split = first_corners(kind);
     // Lowest and highest of each element's segment ends along the axis (fixed size, so the
     // loop unrolls).
     let mut extents = [(f64::INFINITY, f64::NEG_INFINITY); 2];
