@@ -108,26 +108,30 @@ fn delta_scales_change_smoothly_between_frames() {
 /// canonical one (MakeHuman's fists, hundreds of events).
 #[test]
 fn resolution_is_the_same_on_one_and_two_threads() {
-    let results: Vec<(Vec<glam::Vec3>, u64)> = [1, 2]
-        .into_iter()
-        .map(|threads| {
-            let settings = Settings {
-                thread_count: threads,
-                ..Settings::default()
-            };
-            let mut rig = rig("MakeHuman_female_game_engine.glb", &settings);
-            let bones = rig.bones(0, 9.0);
-            rig.evaluate_ours(&bones);
-            (
-                rig.ours.welded_positions().to_vec(),
-                rig.ours.report().event_count,
-            )
-        })
-        .collect();
-    assert!(results[0].1 > 100, "{} events", results[0].1);
-    assert_eq!(results[0].1, results[1].1);
-    assert!(
-        results[0].0 == results[1].0,
-        "positions differ between 1 and 2 threads"
-    );
+    // The fists (two independent groups, whose event loops run side by side) and the hug (one
+    // group, whose loop shares its planning with a second thread).
+    for time in [9.0, 7.0] {
+        let results: Vec<(Vec<glam::Vec3>, u64)> = [1, 2]
+            .into_iter()
+            .map(|threads| {
+                let settings = Settings {
+                    thread_count: threads,
+                    ..Settings::default()
+                };
+                let mut rig = rig("MakeHuman_female_game_engine.glb", &settings);
+                let bones = rig.bones(0, time);
+                rig.evaluate_ours(&bones);
+                (
+                    rig.ours.welded_positions().to_vec(),
+                    rig.ours.report().event_count,
+                )
+            })
+            .collect();
+        assert!(results[0].1 > 100, "t = {time}: {} events", results[0].1);
+        assert_eq!(results[0].1, results[1].1, "t = {time}");
+        assert!(
+            results[0].0 == results[1].0,
+            "t = {time}: positions differ between 1 and 2 threads"
+        );
+    }
 }
