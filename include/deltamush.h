@@ -40,8 +40,8 @@
 #define DM_SKINNING_DUAL_QUATERNION 1
 
 /**
- * A vertex-face collision (value of `dm_collision.kind`): vertices[0] against the triangle
- * vertices[1..3].
+ * A vertex-face collision (value of `dm_collision.kind`): `vertices[0]` against the triangle
+ * `vertices[1..3]`.
  */
 #define DM_COLLISION_VERTEX_FACE 0
 

@@ -17,8 +17,8 @@ pub const DM_SKINNING_LINEAR: u32 = 0;
 /// Dual quaternion skinning.
 pub const DM_SKINNING_DUAL_QUATERNION: u32 = 1;
 
-/// A vertex-face collision (value of `dm_collision.kind`): vertices[0] against the triangle
-/// vertices[1..3].
+/// A vertex-face collision (value of `dm_collision.kind`): `vertices[0]` against the triangle
+/// `vertices[1..3]`.
 pub const DM_COLLISION_VERTEX_FACE: u32 = 0;
 /// An edge-edge collision: edge vertices[0..1] against edge vertices[2..3].
 pub const DM_COLLISION_EDGE_EDGE: u32 = 1;

@@ -7,7 +7,7 @@
 //! the order at all (the traversal reports every pair of overlapping boxes, whatever the
 //! layout). The layout and the topology being fixed, the triangle pairs of faces sharing a
 //! welded vertex (most box-overlap candidates, and always skipped) are found once per pair
-//! of leaves ([`NeighbourMasks`]), and the traversal drops them with one mask.
+//! of leaves (`NeighbourMasks`), and the traversal drops them with one mask.
 //!
 //! The checker keeps the points its boxes were last fitted to, and each check compares the
 //! new points with them bit for bit: when few moved (the resolver's near check of a state that
