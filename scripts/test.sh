@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Runs every test of the project: formatting and lints, the Rust tests (unit, integration on
-# the shared characters and CCD queries), the C API tests under ctest (plain and with
-# AddressSanitizer + UBSan, against the static and the shared library, header drift), the
-# OpenMesh C++ example's parity checks, and the USD adapter's pytest suite.
+# Runs every test of the project: formatting, lints and doc links, the Rust tests (unit,
+# integration on the shared characters and CCD queries), the C API tests under ctest (plain
+# and with AddressSanitizer + UBSan, against the static and the shared library, header
+# drift), the OpenMesh C++ example's parity checks, and the USD adapter's pytest suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -18,6 +18,9 @@ cargo fmt --all -- --check
 
 step "cargo clippy -D warnings"
 cargo clippy --locked --all-targets -- -D warnings
+
+step "cargo doc -D warnings (intra-doc links resolve)"
+RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps --lib
 
 step "Rust tests"
 cargo test --locked
