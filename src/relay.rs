@@ -7,7 +7,9 @@
 //! time, and on a loaded machine that wake-up alone can cost more than the batch. A
 //! [`Relay`] instead keeps one pool thread busy for the whole loop, polling for batches: a
 //! batch is posted with a few atomic operations, both threads take items from it one at a
-//! time, and the loop waits only for the items the helper has already started.
+//! time, and the loop waits for an item the helper has taken only about as long as an item
+//! takes it: after that (a descheduled helper, on a busy machine) it does the item again
+//! itself (`work` must be a pure function of its item, so both answers are the same).
 //!
 //! The loop's thread never waits for the helper to *arrive*: when the helper has not started
 //! (a one-thread pool, or a pool whose other threads are busy), every item runs on the loop's
@@ -18,9 +20,13 @@ use std::hint::spin_loop;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 use std::thread;
+use std::time::{Duration, Instant};
 
 /// Polls without finding a new batch after which the helper yields its core between polls.
 const SPINS_BEFORE_YIELDING: u32 = 1 << 12;
+
+/// The least time the loop's thread waits for an item the helper has taken.
+const MIN_WAIT: Duration = Duration::from_micros(5);
 
 /// The shared state of one loop and its helper, running `work` on items of type `T`.
 pub struct Relay<'w, T, R> {
@@ -40,20 +46,21 @@ struct Batch<T, R> {
     items: Vec<T>,
     next: AtomicUsize,
     results: Vec<OnceLock<R>>,
-    done: AtomicUsize,
 }
 
 impl<T, R> Batch<T, R> {
-    /// Takes items until none is left, running `work` on each.
-    fn take_items(&self, work: &(dyn Fn(&T) -> R + Sync)) {
+    /// Takes items until none is left, running `work` on each; returns how many it took.
+    fn take_items(&self, work: &(dyn Fn(&T) -> R + Sync)) -> usize {
+        let mut taken = 0;
         loop {
             let i = self.next.fetch_add(1, Ordering::Relaxed);
             let Some(item) = self.items.get(i) else {
-                return;
+                return taken;
             };
-            // Each index is taken once, so the cell is empty.
+            taken += 1;
+            // The loop's thread may have done this item already (it does not wait for the
+            // helper's): then the same answer is there.
             let _ = self.results[i].set(work(item));
-            self.done.fetch_add(1, Ordering::Release);
         }
     }
 }
@@ -105,20 +112,27 @@ impl<'w, T: Sync + Send, R: Clone + Send + Sync> Relay<'w, T, R> {
             results: (0..items.len()).map(|_| OnceLock::new()).collect(),
             items,
             next: AtomicUsize::new(0),
-            done: AtomicUsize::new(0),
         });
         *self.slot() = Some(Arc::clone(&batch));
         self.posted.fetch_add(1, Ordering::Release);
-        batch.take_items(self.work);
-        // Only items the helper has started are left: wait for them.
-        while batch.done.load(Ordering::Acquire) < batch.items.len() {
-            spin_loop();
-        }
+        let clock = Instant::now();
+        let taken = batch.take_items(self.work);
         *self.slot() = None;
+        // The helper's unfinished items are waited for about as long as this thread took per
+        // item, then done again here: a descheduled helper must not stall the loop, and both
+        // answers are the same.
+        let per_item = clock.elapsed() / taken.max(1) as u32;
+        let deadline = Instant::now() + (2 * per_item).max(MIN_WAIT);
         batch
-            .results
+            .items
             .iter()
-            .map(|cell| cell.get().expect("every item was done").clone())
+            .zip(&batch.results)
+            .map(|(item, cell)| {
+                while cell.get().is_none() && Instant::now() < deadline {
+                    spin_loop();
+                }
+                cell.get_or_init(|| (self.work)(item)).clone()
+            })
             .collect()
     }
 
