@@ -11,6 +11,11 @@
 //! (files `*.bin`: vertex count u64, margin f64, start then end positions as f64 triples, one
 //! focus byte per vertex, 2 meaning no focus; all little-endian).
 //!
+//! `DM_BROAD_INCIDENCE=1` gives the mesh its [`ElementIncidence`], as the sweep does (the
+//! focused search then gathers the elements around a small focus instead of scanning).
+//!
+//! `DM_BROAD_NEW_ONLY=1` times only the new search (after the same check).
+//!
 //! `cargo bench --bench broad_frames` (`DM_BENCH_TIMES=9,7`, `DM_BENCH_RUNS=15`).
 
 mod bench_env;
@@ -19,7 +24,9 @@ mod character_rig;
 
 use std::time::Instant;
 
-use deltamush::ccd::broad::{SweptMesh, focused_candidates, swept_candidates, triangle_edges};
+use deltamush::ccd::broad::{
+    ElementIncidence, SweptMesh, focused_candidates, swept_candidates, triangle_edges,
+};
 use deltamush::intersections::intersecting_face_pairs;
 use deltamush::settings::Settings;
 use deltamush::sweep::pairs::{Pair, candidate_pairs};
@@ -169,8 +176,12 @@ fn main() {
             .flat_map(|&t| pose_cases(&mut rig, &settings, t))
             .collect(),
     };
+    let new_only = std::env::var("DM_BROAD_NEW_ONLY").is_ok();
     let triangles = rig.plain.topology().triangles.clone();
     let edges = triangle_edges(&triangles);
+    let incidence = std::env::var("DM_BROAD_INCIDENCE")
+        .is_ok()
+        .then(|| ElementIncidence::new(rig.plain.topology().vertex_count(), &triangles, &edges));
     println!("{file}, candidate_pairs, medians of {runs} alternating runs, milliseconds");
     println!("| case | threads | focus | moving | candidates | old | new | new / old |");
     println!("|---|---|---|---|---|---|---|---|");
@@ -185,7 +196,7 @@ fn main() {
                 end: &case.end,
                 triangles: &triangles,
                 edges: &edges,
-                incidence: None,
+                incidence: incidence.as_ref(),
             };
             let focus = case.focus.as_deref();
             let time = |f: &(dyn Fn() -> Vec<Pair> + Sync)| {
@@ -200,10 +211,13 @@ fn main() {
             assert!(found == expected, "{}: the pairs differ", case.name);
             let (mut old_ms, mut new_ms) = (Vec::new(), Vec::new());
             for _ in 0..runs {
-                old_ms.push(time(&old).0);
+                if !new_only {
+                    old_ms.push(time(&old).0);
+                }
                 new_ms.push(time(&new).0);
             }
-            let (o, n) = (median(old_ms), median(new_ms));
+            let o = if new_only { f64::NAN } else { median(old_ms) };
+            let n = median(new_ms);
             let moving = (0..case.start.len()).filter(|&v| case.start[v] != case.end[v]);
             let focus_count = focus.map_or(case.start.len(), |f| f.iter().filter(|&&x| x).count());
             println!(

@@ -296,15 +296,31 @@ impl ElementIncidence {
     }
 }
 
-/// The values of the rows `rows` of `table`, ascending and unique.
+/// The values of the rows `rows` of `table`, ascending and unique: marked in a bit set (one
+/// bit per value up to the largest, far cheaper than sorting the repeated values), then read
+/// out in order.
 fn gathered(table: &Csr, rows: &[u32]) -> Vec<u32> {
-    let mut ids: Vec<u32> = rows
-        .iter()
-        .flat_map(|&r| table.row(r as usize))
-        .copied()
-        .collect();
-    ids.sort_unstable();
-    ids.dedup();
+    let mut bits: Vec<u64> = Vec::new();
+    let mut marked = 0;
+    for &r in rows {
+        for &id in table.row(r as usize) {
+            let word = id as usize / 64;
+            if word >= bits.len() {
+                bits.resize(word + 1, 0);
+            }
+            let bit = 1u64 << (id % 64);
+            marked += usize::from(bits[word] & bit == 0);
+            bits[word] |= bit;
+        }
+    }
+    let mut ids = Vec::with_capacity(marked);
+    for (word, &set) in bits.iter().enumerate() {
+        let mut set = set;
+        while set != 0 {
+            ids.push(64 * word as u32 + set.trailing_zeros());
+            set &= set - 1;
+        }
+    }
     ids
 }
 
@@ -619,6 +635,29 @@ mod tests {
         Aabb {
             min: at,
             max: at + DVec3::ONE,
+        }
+    }
+
+    #[test]
+    fn incidence_gathers_each_element_once_in_order() {
+        // A strip of triangles [i, i + 1, i + 2]: ids beyond one word of the bit set.
+        let triangles: Vec<[u32; 3]> = (0..200).map(|i| [i, i + 1, i + 2]).collect();
+        let edges = triangle_edges(&triangles);
+        let incidence = ElementIncidence::new(202, &triangles, &edges);
+        for vertices in [
+            vec![],
+            vec![0],
+            vec![150, 3, 150, 64, 201],
+            (0..202).collect(),
+        ] {
+            let mut expected: Vec<u32> = (0..triangles.len() as u32)
+                .filter(|&t| triangles[t as usize].iter().any(|v| vertices.contains(v)))
+                .collect();
+            assert_eq!(incidence.triangles_at(&vertices), expected, "{vertices:?}");
+            expected = (0..edges.len() as u32)
+                .filter(|&e| edges[e as usize].iter().any(|v| vertices.contains(v)))
+                .collect();
+            assert_eq!(incidence.edges_at(&vertices), expected, "{vertices:?}");
         }
     }
 

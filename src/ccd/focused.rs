@@ -17,7 +17,7 @@ use rayon::prelude::*;
 
 use crate::ccd::box_tree::BoxTree;
 use crate::ccd::broad::{Aabb, Candidates, SweptMesh, shares_vertex};
-use crate::ccd::occupancy::Occupancy;
+use crate::ccd::occupancy::{CELLS_ABOVE, Occupancy};
 use crate::ccd::radix::sort_chunks;
 
 /// Flag of a vertex in the focus, or of an element with such a vertex.
@@ -295,16 +295,22 @@ impl ElementSets {
     }
 }
 
-/// Lanes of a vertex's [`FarGrids`] word: the cells of its box's corners, then its flags.
+/// Lanes of a vertex's [`FarGrids`] word: the cells of its box's corners, then its mark (the
+/// last lane is unused).
 const LO: usize = 0;
 /// First lane of the upper corner's cell, stored as `!cell` (so that one lane-wise minimum
 /// over an element's vertices gives the minimum lower and the maximum upper cell).
 const HI: usize = 3;
-/// Lane of the flags.
-const FLAGS: usize = 7;
+/// Lane of the mark: bits `0..3` set when the box lies wholly below the grid along axis `k`,
+/// bits `3..6` wholly above, [`MARK_FOCUS`] in the focus. An element lies wholly below (above)
+/// the grid along an axis when all its vertices do: the bitwise and of their marks.
+const MARK: usize = 6;
+
+/// Bit of a vertex's mark: in the focus.
+const MARK_FOCUS: u8 = 1 << 6;
 
 /// Occupancy grids of the near elements of each kind, on one frame, and for every vertex its
-/// box's cell range on it and its flags, packed in one word.
+/// box's cell range on it and its mark, packed in one word.
 struct FarGrids {
     near_vertices: Occupancy,
     near_triangles: Occupancy,
@@ -313,30 +319,24 @@ struct FarGrids {
 }
 
 impl FarGrids {
-    /// The grids of `near`.
+    /// The grids of `near`. The vertices' cells (which need only the frame) are found while
+    /// the grids are filled.
     fn new(vertices: &VertexBoxes<'_>, near: &ElementSets) -> Self {
         let bounds = [&near.vertices, &near.triangles, &near.edges]
             .iter()
             .flat_map(|side| side.boxes())
             .fold(Aabb::EMPTY, |u, b| u.union(b));
         let grid = |side: &Side| Occupancy::over(bounds, side.boxes());
-        let ((near_vertices, near_triangles), near_edges) = rayon::join(
-            || rayon::join(|| grid(&near.vertices), || grid(&near.triangles)),
-            || grid(&near.edges),
+        let frame = Occupancy::over(bounds, &[]);
+        let (((near_vertices, near_triangles), near_edges), words) = rayon::join(
+            || {
+                rayon::join(
+                    || rayon::join(|| grid(&near.vertices), || grid(&near.triangles)),
+                    || grid(&near.edges),
+                )
+            },
+            || vertex_words(vertices, &frame),
         );
-        let words = (0..vertices.flags.len() as u32)
-            .into_par_iter()
-            .map(|v| {
-                let b = vertices.vertex(v);
-                let (lo, hi) = (near_vertices.cell_of(b.min), near_vertices.cell_of(b.max));
-                let mut word = [0u8; 8];
-                word[LO..LO + 3].copy_from_slice(&lo);
-                word[HI..HI + 3].copy_from_slice(&hi.map(|c| !c));
-                word[6] = u8::MAX;
-                word[FLAGS] = vertices.flags[v as usize];
-                word
-            })
-            .collect();
         Self {
             near_vertices,
             near_triangles,
@@ -346,20 +346,21 @@ impl FarGrids {
     }
 
     /// Whether the element with vertices `ids` has no vertex in the focus and may meet a box
-    /// of `grid` (one of this frame's). Its box's cell range is that of its vertices' boxes.
+    /// of `grid` (one of this frame's). Its box's cell range is that of its vertices' boxes;
+    /// their marks reject most elements before the range is taken.
     #[inline]
     fn far<const K: usize>(&self, grid: &Occupancy, ids: [u32; K]) -> bool {
-        let mut word = self.words[ids[0] as usize];
-        let mut flags = word[FLAGS];
-        for &v in &ids[1..] {
-            let other = self.words[v as usize];
+        let words = ids.map(|v| self.words[v as usize]);
+        let all = words.iter().fold(u8::MAX, |m, w| m & w[MARK]);
+        let any = words.iter().fold(0, |m, w| m | w[MARK]);
+        if all & !MARK_FOCUS != 0 || any & MARK_FOCUS != 0 {
+            return false;
+        }
+        let mut word = words[0];
+        for other in &words[1..] {
             for k in 0..8 {
                 word[k] = word[k].min(other[k]);
             }
-            flags |= other[FLAGS];
-        }
-        if flags & FOCUS != 0 {
-            return false;
         }
         let lo = [word[LO], word[LO + 1], word[LO + 2]];
         let hi = [!word[HI], !word[HI + 1], !word[HI + 2]];
@@ -367,9 +368,40 @@ impl FarGrids {
     }
 }
 
-/// The ids `i < count` with `flagged(i)`, in order.
+/// For every vertex, its [`FarGrids`] word: its box's cells on the frame of `frame` and its
+/// mark.
+fn vertex_words(vertices: &VertexBoxes<'_>, frame: &Occupancy) -> Vec<[u8; 8]> {
+    (0..vertices.flags.len() as u32)
+        .into_par_iter()
+        .map(|v| {
+            let b = vertices.vertex(v);
+            let (lo, hi) = (frame.cell_of(b.min), frame.cell_of(b.max));
+            let flags = vertices.flags[v as usize];
+            let mut mark = if flags & FOCUS != 0 { MARK_FOCUS } else { 0 };
+            for k in 0..3 {
+                mark |= (u8::from(hi[k] == 0) << k) | (u8::from(lo[k] == CELLS_ABOVE) << (3 + k));
+            }
+            let [l0, l1, l2] = lo;
+            let [h0, h1, h2] = hi.map(|c| !c);
+            [l0, l1, l2, h0, h1, h2, mark, 0]
+        })
+        .collect()
+}
+
+/// Ids per parallel task of [`flagged_ids`].
+const SCAN_CHUNK: u32 = 8192;
+
+/// The ids `i < count` with `flagged(i)`, in order: runs of [`SCAN_CHUNK`] ids scanned by
+/// plain loops in parallel, then joined (cheaper than a parallel filter per id).
 fn flagged_ids(count: u32, flagged: impl Fn(u32) -> bool + Sync) -> Vec<u32> {
-    (0..count).into_par_iter().filter(|&i| flagged(i)).collect()
+    let runs: Vec<Vec<u32>> = (0..count.div_ceil(SCAN_CHUNK))
+        .into_par_iter()
+        .map(|run| {
+            let ids = run * SCAN_CHUNK..(run * SCAN_CHUNK + SCAN_CHUNK).min(count);
+            ids.filter(|&i| flagged(i)).collect()
+        })
+        .collect();
+    runs.concat()
 }
 
 /// Bits needed for the ids `0..count`.

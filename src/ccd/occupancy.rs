@@ -15,6 +15,9 @@ use crate::ccd::broad::Aabb;
 /// Cells per axis.
 const CELLS: usize = 64;
 
+/// The cell of a point above the grid along an axis (below it: 0).
+pub const CELLS_ABOVE: u8 = CELLS as u8 + 1;
+
 /// A point's cell along each axis: 0 below the grid, `1..=CELLS` inside, `CELLS + 1` above.
 pub type Cell = [u8; 3];
 
@@ -64,14 +67,13 @@ impl Occupancy {
     pub fn cell_of(&self, p: DVec3) -> Cell {
         let offset = ((p - self.bounds.min) * self.scale).to_array();
         let axis = |k: usize| {
-            if p[k] < self.bounds.min[k] {
-                0
-            } else if p[k] > self.bounds.max[k] {
-                CELLS as u8 + 1
-            } else {
-                // Saturating cast: NaN and a rounded-down negative are 0.
-                1 + (offset[k] as usize).min(CELLS - 1) as u8
-            }
+            // Clamped first (NaN and a rounded-down negative to 0), so the cast is a plain
+            // truncation, and chosen without branches.
+            let inside = 1 + offset[k].max(0.0).min((CELLS - 1) as f64) as u8;
+            let below = p[k] < self.bounds.min[k];
+            let above = p[k] > self.bounds.max[k];
+            let cell = if above { CELLS as u8 + 1 } else { inside };
+            if below { 0 } else { cell }
         };
         [axis(0), axis(1), axis(2)]
     }
