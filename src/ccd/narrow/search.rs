@@ -24,7 +24,7 @@ use std::collections::BinaryHeap;
 use glam::DVec3;
 
 use super::filter::{numerical_error, parameter_tolerances};
-use super::inclusion::{BoxTest, Motion, ParamBox, all_le};
+use super::inclusion::{Inclusion, Motion, ParamBox, all_le};
 use super::primitive::Primitive;
 use super::{CcdOptions, CcdResult};
 
@@ -178,14 +178,14 @@ impl Search {
         }];
         let mut refine = 0_u64;
         let cap = self.options.max_iterations;
+        let mut inclusion = Inclusion::new(self.motion);
         while let Some(Pending { lo, level }) = same_t.pop().or_else(|| later.pop()) {
             refine += 1;
             let width = levels.width(level);
             let b = ParamBox { lo, hi: lo + width };
-            let test = self.motion.test(&b, self.slack);
-            if !test.zero_in {
+            let Some(test) = inclusion.test(&b, self.slack) else {
                 continue;
-            }
+            };
             let precision = test.true_tol.max_element().max(self.options.tolerance);
             let terminal = test.within(self.options.tolerance)
                 || test.box_in
@@ -222,6 +222,7 @@ impl Search {
             refine: 0,
             toi_skip: f64::INFINITY,
         };
+        let mut inclusion = Inclusion::new(self.motion);
         let mut current = vec![ParamBox::UNIT];
         let mut next = Vec::new();
         while !current.is_empty() {
@@ -233,7 +234,7 @@ impl Search {
                 if b.t_lower() >= state.toi_skip {
                     continue;
                 }
-                match self.visit(b, &mut level, &mut state) {
+                match self.visit(b, &mut inclusion, &mut level, &mut state) {
                     Step::Done(result) => return result,
                     Step::Discard => {}
                     Step::Split => {
@@ -256,12 +257,17 @@ impl Search {
     }
 
     /// Tests one box and decides its fate (the body of the loop of notes section 1.6).
-    fn visit(&self, b: &ParamBox, level: &mut Level, state: &mut State) -> Step {
+    fn visit(
+        &self,
+        b: &ParamBox,
+        inclusion: &mut Inclusion,
+        level: &mut Level,
+        state: &mut State,
+    ) -> Step {
         state.refine += 1;
-        let test: BoxTest = self.motion.test(b, self.slack);
-        if !test.zero_in {
+        let Some(test) = inclusion.test(b, self.slack) else {
             return Step::Discard;
-        }
+        };
         let tolerance = self.options.tolerance;
         let precision = test.true_tol.max_element().max(tolerance);
         let (first_toi, first_precision) = *level.first.get_or_insert((b.t_lower(), precision));
