@@ -36,8 +36,6 @@ pub mod intersections;
 /// cbindgen:ignore
 mod parallel;
 /// cbindgen:ignore
-mod relay;
-/// cbindgen:ignore
 pub mod settings;
 /// cbindgen:ignore
 pub mod skinning;

@@ -30,7 +30,6 @@ use rayon::prelude::*;
 
 use crate::ccd::broad::SweptMesh;
 use crate::ccd::narrow::CcdOptions;
-use crate::relay::Relay;
 use crate::sweep::groups::independent_groups;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
 use crate::sweep::separation::{
@@ -125,6 +124,9 @@ const GROUPS_PER_THREAD: usize = 4;
 /// The groups run in parallel when the largest holds less than this many tenths of the
 /// pairs.
 const SPREAD_LARGEST_TENTHS: usize = 6;
+
+/// The fewest pairs planned in parallel; fewer are planned on the loop's own thread.
+const MIN_PARALLEL_PLANS: usize = 64;
 
 /// Bounds coming up that the event loop plans together, per thread: enough to share out,
 /// few enough that little is planned again when one of them finds an early time of impact.
@@ -438,9 +440,8 @@ impl GroupMotion {
             start: &self.start,
             end: &self.end,
         };
-        let mut state = EventLoop::new(motion, self.pairs, &self.starts, parallel);
-        let work = |input: &PlanInput| plan(input, params);
-        Relay::run(&work, parallel, |relay| state.run(relay));
+        let mut state = EventLoop::new(motion, params, self.pairs, &self.starts, parallel);
+        state.run();
         GroupResult {
             vertices: self.vertices,
             stop: state.stop,
@@ -600,6 +601,7 @@ fn bounded_state(
 /// The mutable state of the event loop.
 struct EventLoop<'a> {
     motion: Motion<'a>,
+    params: &'a SweepParams,
     pairs: Vec<Pair>,
     /// Separation of each live pair (NaN for dropped ones).
     separation: Vec<f64>,
@@ -626,7 +628,13 @@ struct EventLoop<'a> {
 impl<'a> EventLoop<'a> {
     /// Sets up the queue from the initial states; `parallel` says whether the loop may use
     /// the threads.
-    fn new(motion: Motion<'a>, pairs: Vec<Pair>, starts: &[Start], parallel: bool) -> Self {
+    fn new(
+        motion: Motion<'a>,
+        params: &'a SweepParams,
+        pairs: Vec<Pair>,
+        starts: &[Start],
+        parallel: bool,
+    ) -> Self {
         let live: Vec<bool> = starts
             .iter()
             .map(|s| matches!(s, Start::Live { .. }))
@@ -664,6 +672,7 @@ impl<'a> EventLoop<'a> {
         let vertex_count = motion.start.len();
         Self {
             motion,
+            params,
             adjacency: VertexPairs::build(vertex_count, &pairs, &live),
             pairs,
             separation,
@@ -680,8 +689,8 @@ impl<'a> EventLoop<'a> {
         }
     }
 
-    /// Pops events until the queue is empty, planning pairs through `relay`.
-    fn run(&mut self, relay: &PlanRelay<'_>) {
+    /// Pops events until the queue is empty.
+    fn run(&mut self) {
         let batch_size = if self.parallel {
             REFINE_BATCH_PER_THREAD * rayon::current_num_threads()
         } else {
@@ -691,13 +700,13 @@ impl<'a> EventLoop<'a> {
         loop {
             let event = self.next_refines(batch_size, &mut batch);
             if !batch.is_empty() {
-                self.refine_batch(relay, &batch);
+                self.refine_batch(&batch);
                 // The batch may have queued entries earlier than the event: look again.
                 if let Some(event) = event {
                     self.queue.push(event);
                 }
             } else if let Some(event) = event {
-                self.resolve(relay, event);
+                self.resolve(event);
             } else {
                 return;
             }
@@ -723,7 +732,7 @@ impl<'a> EventLoop<'a> {
     }
 
     /// Freezes the free vertices of the event's pair and recomputes the pairs they touch.
-    fn resolve(&mut self, relay: &PlanRelay<'_>, entry: Entry) {
+    fn resolve(&mut self, entry: Entry) {
         let pair = self.pairs[entry.pair as usize];
         let time = entry.time.clamp(0.0, 1.0);
         let newly: Vec<u32> = pair
@@ -755,37 +764,21 @@ impl<'a> EventLoop<'a> {
             }
         }
         self.recomputed += touched.len() as u64;
-        // The touched pairs are independent of each other: plan them together.
-        let plans = self.plan_all(relay, touched.iter().map(|&index| (index, time)));
+        // The touched pairs are independent of each other: plan them in parallel.
+        let plans = self.plan_all(&touched, |&index| self.replan(index, time));
         for (&index, plan) in touched.iter().zip(plans) {
             self.follow(index, plan);
         }
     }
 
-    /// The plans of the pairs `items` (pair, global time from which it is planned), in
-    /// order, shared with the relay's helper when there is one.
-    fn plan_all(
-        &self,
-        relay: &PlanRelay<'_>,
-        items: impl Iterator<Item = (u32, f64)>,
-    ) -> Vec<Plan> {
-        let mut plans = Vec::new();
-        let mut inputs = Vec::new();
-        let mut planned = Vec::new();
-        for (k, (index, now)) in items.enumerate() {
-            match self.plan_input(index, now) {
-                Some(input) => {
-                    planned.push(k);
-                    inputs.push(input);
-                    plans.push(Plan::Idle);
-                }
-                None => plans.push(Plan::Retired),
-            }
+    /// `plan` of every item, in parallel if this loop may use the threads and there are
+    /// enough of them to pay for waking the other threads.
+    fn plan_all<T: Sync>(&self, items: &[T], plan: impl Fn(&T) -> Plan + Sync + Send) -> Vec<Plan> {
+        if self.parallel && items.len() >= MIN_PARALLEL_PLANS {
+            items.par_iter().map(plan).collect()
+        } else {
+            items.iter().map(plan).collect()
         }
-        for (k, plan) in planned.into_iter().zip(relay.map(inputs)) {
-            plans[k] = plan;
-        }
-        plans
     }
 
     /// Queues what `plan` says pair `index` does next.
@@ -802,24 +795,45 @@ impl<'a> EventLoop<'a> {
         }
     }
 
-    /// What planning pair `index` over the motion left after global time `now` needs, or
-    /// `None` when nothing of it moves any more ([`Plan::Retired`]).
-    fn plan_input(&self, index: u32, now: f64) -> Option<PlanInput> {
-        let pair = self.pairs[index as usize];
+    /// What pair `index` does over the motion left after global time `now`.
+    fn replan(&self, index: u32, now: f64) -> Plan {
+        let i = index as usize;
+        let pair = self.pairs[i];
         let all_frozen = pair
             .vertices
             .iter()
             .all(|&v| self.stop[v as usize].is_finite());
-        if all_frozen || now >= 1.0 {
-            return None;
+        let remaining = 1.0 - now;
+        if all_frozen || remaining <= 0.0 {
+            return Plan::Retired; // Nothing of it moves any more.
         }
-        Some(PlanInput {
-            pair,
-            start: pair.vertices.map(|v| self.position(v, now)),
-            end: pair.vertices.map(|v| self.position(v, 1.0)),
-            separation: self.separation[index as usize],
-            now,
-        })
+        let start = pair.vertices.map(|v| self.position(v, now));
+        let end = pair.vertices.map(|v| self.position(v, 1.0));
+        let separation = self.separation[i];
+        let contact = separation * 3f64.sqrt();
+        let (p, q) = closest_points(pair.kind, &start);
+        // Every later motion keeps each corner on its segment from `start` to `end`.
+        let travel: [f64; 4] = std::array::from_fn(|k| (end[k] - start[k]).length());
+        let slack = self.params.slack;
+        let [n0, n1] = plane_normals(pair.kind, &start, &end);
+        if provably_apart(pair.kind, (p - q).length(), &travel, contact, slack)
+            || hull_separated(pair.kind, &start, &end, &[p - q, n0, n1], contact, slack)
+        {
+            return Plan::Retired;
+        }
+        let free = contact_free_time_from(pair.kind, &start, &end, p - q, contact, slack);
+        if free >= 1.0 {
+            Plan::Idle
+        } else if free * remaining >= MIN_BOUND_STEP {
+            Plan::Bound(now + free * remaining)
+        } else {
+            let result = pair.ccd(start, end, &options(self.params, separation));
+            if result.hit {
+                Plan::Hit(now + result.toi * remaining)
+            } else {
+                Plan::Miss
+            }
+        }
     }
 
     /// Bounds came up for the pairs of `batch` (earliest first): their distance bounds are
@@ -829,9 +843,10 @@ impl<'a> EventLoop<'a> {
     /// up to the first entry at or after an entry queued by an earlier one (a time of impact,
     /// or a bound that may lead to one): that entry and the rest go back to the queue, to be
     /// taken in their turn.
-    fn refine_batch(&mut self, relay: &PlanRelay<'_>, batch: &[Entry]) {
-        let items = batch.iter().map(|e| (e.pair, e.time.clamp(0.0, 1.0)));
-        let plans = self.plan_all(relay, items);
+    fn refine_batch(&mut self, batch: &[Entry]) {
+        let plans = self.plan_all(batch, |entry| {
+            self.replan(entry.pair, entry.time.clamp(0.0, 1.0))
+        });
         let mut earliest_new = f64::INFINITY;
         for (entry, plan) in batch.iter().zip(plans) {
             if entry.time >= earliest_new {
@@ -864,59 +879,6 @@ impl<'a> EventLoop<'a> {
             self.motion.end[v],
             t.min(self.stop[v]),
         )
-    }
-}
-
-/// The relay that plans an event loop's pairs.
-type PlanRelay<'w> = Relay<'w, PlanInput, Plan>;
-
-/// What planning one pair needs: its corners at global time `now` and at the end of the
-/// motion under the current freezing (frozen corners stand still), and its separation.
-#[derive(Clone, Copy, Debug)]
-struct PlanInput {
-    pair: Pair,
-    start: [DVec3; 4],
-    end: [DVec3; 4],
-    separation: f64,
-    now: f64,
-}
-
-/// What a pair does over the motion of `input` (from its `now` to the end): retired when its
-/// distance bounds keep it apart however its vertices freeze from now on, idle when they
-/// keep it apart under this motion, a bound to wait for when they keep it apart for a while,
-/// else its narrow phase's answer.
-fn plan(input: &PlanInput, params: &SweepParams) -> Plan {
-    let PlanInput {
-        pair,
-        start,
-        end,
-        separation,
-        now,
-    } = *input;
-    let remaining = 1.0 - now;
-    let contact = separation * 3f64.sqrt();
-    let (p, q) = closest_points(pair.kind, &start);
-    // Every later motion keeps each corner on its segment from `start` to `end`.
-    let travel: [f64; 4] = std::array::from_fn(|k| (end[k] - start[k]).length());
-    let slack = params.slack;
-    let [n0, n1] = plane_normals(pair.kind, &start, &end);
-    if provably_apart(pair.kind, (p - q).length(), &travel, contact, slack)
-        || hull_separated(pair.kind, &start, &end, &[p - q, n0, n1], contact, slack)
-    {
-        return Plan::Retired;
-    }
-    let free = contact_free_time_from(pair.kind, &start, &end, p - q, contact, slack);
-    if free >= 1.0 {
-        Plan::Idle
-    } else if free * remaining >= MIN_BOUND_STEP {
-        Plan::Bound(now + free * remaining)
-    } else {
-        let result = pair.ccd(start, end, &options(params, separation));
-        if result.hit {
-            Plan::Hit(now + result.toi * remaining)
-        } else {
-            Plan::Miss
-        }
     }
 }
 
