@@ -392,7 +392,7 @@ fn vertex_words(vertices: &VertexBoxes<'_>, frame: &Occupancy) -> Vec<[u8; 8]> {
 const SCAN_CHUNK: u32 = 8192;
 
 /// The ids `i < count` with `flagged(i)`, in order: runs of [`SCAN_CHUNK`] ids scanned by
-/// plain loops in parallel, then joined (cheaper than a parallel filter per id).
+/// plain loops in parallel, then joined.
 fn flagged_ids(count: u32, flagged: impl Fn(u32) -> bool + Sync) -> Vec<u32> {
     let runs: Vec<Vec<u32>> = (0..count.div_ceil(SCAN_CHUNK))
         .into_par_iter()
