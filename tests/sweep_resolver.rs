@@ -324,8 +324,9 @@ fn a_sweep_over_more_pairs_than_the_broad_phase_gives_the_same_result() {
     let broad = sweep(&mesh, &params, None, &keep);
     assert!(broad.events.len() > 10, "{} events", broad.events.len());
 
-    // Every vertex of B against every triangle of A and back, plus the broad phase's pairs:
-    // a superset, whose extra pairs the classification must drop without changing anything.
+    // Every vertex of B against every triangle of A and back, plus the pairs of boxes grown
+    // by the whole separation (twice the broad phase's margin): a superset, whose extra pairs
+    // the classification must drop without changing anything.
     let mut pairs = candidate_pairs(&mesh, params.min_separation, None);
     let extra = pairs.len();
     for v in count_a as u32..rest.len() as u32 {
@@ -346,4 +347,113 @@ fn a_sweep_over_more_pairs_than_the_broad_phase_gives_the_same_result() {
     let given = sweep_pairs(&mesh, &params, pairs, &keep);
     assert_eq!(given.stop, broad.stop);
     assert_eq!(given.events.len(), broad.events.len());
+}
+
+/// The broad phase grows each swept box by only half the minimum separation
+/// (`broad_margin`): every pair the narrow phase finds within the separation over the whole
+/// motion is still a candidate, while a smaller margin would lose some of them.
+#[test]
+fn the_broad_phase_margin_keeps_every_pair_that_comes_within_the_separation() {
+    use std::collections::HashSet;
+
+    use deltamush::ccd::broad::{SweptMesh, triangle_edges};
+    use deltamush::ccd::narrow::CcdOptions;
+    use deltamush::sweep::CollisionKind;
+    use deltamush::sweep::events::{SweepParams, broad_margin};
+    use deltamush::sweep::pairs::{Pair, candidate_pairs};
+    use glam::DVec3;
+
+    // Sheet B pushed through sheet A with a slide and a twist, so pairs pass at every angle.
+    let (rest, indices, count_a) = two_sheets(0.3);
+    let topology = topology_of(&rest, &indices);
+    let start: Vec<DVec3> = rest.iter().map(|p| p.as_dvec3()).collect();
+    let end: Vec<DVec3> = start
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| match i >= count_a {
+            true => p + DVec3::new(0.07 * p.y, -0.05 * p.x, -0.6),
+            false => p,
+        })
+        .collect();
+    let edges = triangle_edges(&topology.triangles);
+    let mesh = SweptMesh {
+        start: &start,
+        end: &end,
+        triangles: &topology.triangles,
+        edges: &edges,
+        incidence: None,
+    };
+    let params = SweepParams {
+        min_separation: 0.04,
+        tolerance: 1e-5,
+        max_iterations: 10_000,
+        slack: 1e-12,
+    };
+    // A capped query answers "hit" too, but only while some box may hold a contact, which a
+    // pair whose grown boxes are apart never has.
+    let options = CcdOptions {
+        min_separation: params.min_separation,
+        tolerance: params.tolerance,
+        max_iterations: params.max_iterations,
+        t_max: 1.0,
+    };
+    let corners = |pair: &Pair, at: &[DVec3]| pair.vertices.map(|v| at[v as usize]);
+    let mut all = Vec::new();
+    for v in 0..start.len() as u32 {
+        for t in topology.triangles.iter().filter(|t| !t.contains(&v)) {
+            all.push(Pair {
+                kind: CollisionKind::VertexFace,
+                vertices: [v, t[0], t[1], t[2]],
+            });
+        }
+    }
+    for (a, ea) in edges.iter().enumerate() {
+        for eb in edges[a + 1..]
+            .iter()
+            .filter(|eb| !eb.iter().any(|v| ea.contains(v)))
+        {
+            all.push(Pair {
+                kind: CollisionKind::EdgeEdge,
+                vertices: [ea[0], ea[1], eb[0], eb[1]],
+            });
+        }
+    }
+    let moves = |pair: &Pair| {
+        pair.vertices
+            .iter()
+            .any(|&v| start[v as usize] != end[v as usize])
+    };
+    let hits: Vec<Pair> = all
+        .into_iter()
+        .filter(|pair| moves(pair))
+        .filter(|pair| {
+            pair.ccd(corners(pair, &start), corners(pair, &end), &options)
+                .hit
+        })
+        .collect();
+    assert!(
+        hits.len() > 100,
+        "{} pairs come within the separation",
+        hits.len()
+    );
+    let candidates_at = |margin: f64| -> HashSet<(bool, [u32; 4])> {
+        candidate_pairs(&mesh, margin, None)
+            .into_iter()
+            .map(|p| (p.kind == CollisionKind::EdgeEdge, p.vertices))
+            .collect()
+    };
+    let key = |p: &Pair| (p.kind == CollisionKind::EdgeEdge, p.vertices);
+    let kept = candidates_at(broad_margin(&params));
+    let lost: Vec<&Pair> = hits.iter().filter(|p| !kept.contains(&key(p))).collect();
+    assert!(
+        lost.is_empty(),
+        "{} hits are not candidates: {:?}",
+        lost.len(),
+        &lost[..1]
+    );
+    let narrower = candidates_at(0.35 * params.min_separation);
+    assert!(
+        hits.iter().any(|p| !narrower.contains(&key(p))),
+        "a smaller margin loses nothing: the test would not notice a wrong one"
+    );
 }

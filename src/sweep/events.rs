@@ -258,11 +258,23 @@ pub fn sweep(
     verdict: &(dyn Fn(&Pair) -> Verdict + Sync),
 ) -> SweepOutcome {
     let clock = Instant::now();
-    let pairs = candidate_pairs(mesh, params.min_separation, focus);
+    let pairs = candidate_pairs(mesh, broad_margin(params), focus);
     let broad_ms = elapsed_ms(clock);
     let mut outcome = sweep_pairs(mesh, params, pairs, verdict);
     outcome.stats.broad_ms = broad_ms;
     outcome
+}
+
+/// How much the broad phase grows each element's swept box: half the minimum separation,
+/// plus the rounding slack. The separation is an L-infinity distance, so two elements can come
+/// within it only where their swept boxes come within it along every axis, that is where the
+/// boxes, each grown by half of it, overlap. The narrow phase agrees: its ranges of
+/// `F(t, u, v)` lie within the difference of the two elements' swept boxes, so a pair whose
+/// grown boxes are apart can never be a hit (growing each box by the whole separation, as
+/// DESIGN section 3 says, finds more pairs, at MakeHuman's fists half as many again, none of
+/// which can come within the separation).
+pub fn broad_margin(params: &SweepParams) -> f64 {
+    0.5 * params.min_separation + params.slack
 }
 
 /// [`sweep`] over the given candidates instead of a broad phase: `pairs` must hold every
