@@ -2,12 +2,14 @@
 //! a motion with no contact, a mush that already intersects, a rest mesh with an overlap,
 //! and a region-of-interest mask.
 
+use deltamush::ccd::broad::{SweptMesh, triangle_edges};
 use deltamush::deformer::EvaluationReport;
 use deltamush::intersections::find_self_intersections;
 use deltamush::settings::CollisionSettings;
-use deltamush::sweep::CollisionResolver;
+use deltamush::sweep::pairs::{Pair, candidate_pairs};
+use deltamush::sweep::{CollisionKind, CollisionResolver};
 use deltamush::topology::{FaceList, Topology};
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// An `n` x `n` grid of quads (as pairs of triangles) on `[0, 1]^2` at height `z`, with its
 /// vertex ids starting at `first`.
@@ -283,37 +285,60 @@ fn a_pair_touching_in_the_mush_keeps_its_mush_position() {
     );
 }
 
+/// Sheet B of [`two_sheets`] pushed through sheet A, each of its points moved to
+/// `moved(point)`: the mesh in double precision with the triangulation's edges.
+struct SlidingSheets {
+    topology: Topology,
+    count_a: usize,
+    start: Vec<DVec3>,
+    end: Vec<DVec3>,
+    edges: Vec<[u32; 2]>,
+}
+
+impl SlidingSheets {
+    fn new(moved: impl Fn(DVec3) -> DVec3) -> Self {
+        let (rest, indices, count_a) = two_sheets(0.3);
+        let topology = topology_of(&rest, &indices);
+        let start: Vec<DVec3> = rest.iter().map(|p| p.as_dvec3()).collect();
+        let end = start
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| if i >= count_a { moved(p) } else { p })
+            .collect();
+        let edges = triangle_edges(&topology.triangles);
+        Self {
+            topology,
+            count_a,
+            start,
+            end,
+            edges,
+        }
+    }
+
+    fn mesh(&self) -> SweptMesh<'_> {
+        SweptMesh {
+            start: &self.start,
+            end: &self.end,
+            triangles: &self.topology.triangles,
+            edges: &self.edges,
+            incidence: None,
+        }
+    }
+}
+
+/// A pair as a sortable, hashable key: its kind (vertex-face first), then its vertices.
+fn pair_key(pair: &Pair) -> (bool, [u32; 4]) {
+    (pair.kind == CollisionKind::EdgeEdge, pair.vertices)
+}
+
 #[test]
 fn a_sweep_over_more_pairs_than_the_broad_phase_gives_the_same_result() {
-    use deltamush::ccd::broad::{SweptMesh, triangle_edges};
-    use deltamush::sweep::CollisionKind;
     use deltamush::sweep::events::{SweepParams, Verdict, sweep, sweep_pairs};
-    use deltamush::sweep::pairs::{Pair, candidate_pairs};
-    use glam::DVec3;
 
     // Sheet B pushed through sheet A, with a sideways slide so pairs meet at many times.
-    let (rest, indices, count_a) = two_sheets(0.3);
-    let topology = topology_of(&rest, &indices);
-    let start: Vec<DVec3> = rest.iter().map(|p| p.as_dvec3()).collect();
-    let end: Vec<DVec3> = start
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| {
-            if i >= count_a {
-                p + DVec3::new(0.05, 0.0, -0.6)
-            } else {
-                p
-            }
-        })
-        .collect();
-    let edges = triangle_edges(&topology.triangles);
-    let mesh = SweptMesh {
-        start: &start,
-        end: &end,
-        triangles: &topology.triangles,
-        edges: &edges,
-        incidence: None,
-    };
+    let sheets = SlidingSheets::new(|p| p + DVec3::new(0.05, 0.0, -0.6));
+    let (topology, count_a) = (&sheets.topology, sheets.count_a);
+    let mesh = sheets.mesh();
     let params = SweepParams {
         min_separation: 1e-3,
         tolerance: 1e-5,
@@ -329,7 +354,7 @@ fn a_sweep_over_more_pairs_than_the_broad_phase_gives_the_same_result() {
     // the classification must drop without changing anything.
     let mut pairs = candidate_pairs(&mesh, params.min_separation, None);
     let extra = pairs.len();
-    for v in count_a as u32..rest.len() as u32 {
+    for v in count_a as u32..sheets.start.len() as u32 {
         for t in topology
             .triangles
             .iter()
@@ -341,7 +366,7 @@ fn a_sweep_over_more_pairs_than_the_broad_phase_gives_the_same_result() {
             });
         }
     }
-    pairs.sort_by_key(|p| (p.kind == CollisionKind::EdgeEdge, p.vertices));
+    pairs.sort_by_key(pair_key);
     pairs.dedup();
     assert!(pairs.len() > extra * 2, "{} pairs vs {extra}", pairs.len());
     let given = sweep_pairs(&mesh, &params, pairs, &keep);
@@ -356,33 +381,13 @@ fn a_sweep_over_more_pairs_than_the_broad_phase_gives_the_same_result() {
 fn the_broad_phase_margin_keeps_every_pair_that_comes_within_the_separation() {
     use std::collections::HashSet;
 
-    use deltamush::ccd::broad::{SweptMesh, triangle_edges};
     use deltamush::ccd::narrow::CcdOptions;
-    use deltamush::sweep::CollisionKind;
     use deltamush::sweep::events::{SweepParams, broad_margin};
-    use deltamush::sweep::pairs::{Pair, candidate_pairs};
-    use glam::DVec3;
 
     // Sheet B pushed through sheet A with a slide and a twist, so pairs pass at every angle.
-    let (rest, indices, count_a) = two_sheets(0.3);
-    let topology = topology_of(&rest, &indices);
-    let start: Vec<DVec3> = rest.iter().map(|p| p.as_dvec3()).collect();
-    let end: Vec<DVec3> = start
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| match i >= count_a {
-            true => p + DVec3::new(0.07 * p.y, -0.05 * p.x, -0.6),
-            false => p,
-        })
-        .collect();
-    let edges = triangle_edges(&topology.triangles);
-    let mesh = SweptMesh {
-        start: &start,
-        end: &end,
-        triangles: &topology.triangles,
-        edges: &edges,
-        incidence: None,
-    };
+    let sheets = SlidingSheets::new(|p| p + DVec3::new(0.07 * p.y, -0.05 * p.x, -0.6));
+    let (start, end, edges) = (&sheets.start, &sheets.end, &sheets.edges);
+    let mesh = sheets.mesh();
     let params = SweepParams {
         min_separation: 0.04,
         tolerance: 1e-5,
@@ -400,7 +405,7 @@ fn the_broad_phase_margin_keeps_every_pair_that_comes_within_the_separation() {
     let corners = |pair: &Pair, at: &[DVec3]| pair.vertices.map(|v| at[v as usize]);
     let mut all = Vec::new();
     for v in 0..start.len() as u32 {
-        for t in topology.triangles.iter().filter(|t| !t.contains(&v)) {
+        for t in sheets.topology.triangles.iter().filter(|t| !t.contains(&v)) {
             all.push(Pair {
                 kind: CollisionKind::VertexFace,
                 vertices: [v, t[0], t[1], t[2]],
@@ -427,7 +432,7 @@ fn the_broad_phase_margin_keeps_every_pair_that_comes_within_the_separation() {
         .into_iter()
         .filter(|pair| moves(pair))
         .filter(|pair| {
-            pair.ccd(corners(pair, &start), corners(pair, &end), &options)
+            pair.ccd(corners(pair, start), corners(pair, end), &options)
                 .hit
         })
         .collect();
@@ -438,13 +443,15 @@ fn the_broad_phase_margin_keeps_every_pair_that_comes_within_the_separation() {
     );
     let candidates_at = |margin: f64| -> HashSet<(bool, [u32; 4])> {
         candidate_pairs(&mesh, margin, None)
-            .into_iter()
-            .map(|p| (p.kind == CollisionKind::EdgeEdge, p.vertices))
+            .iter()
+            .map(pair_key)
             .collect()
     };
-    let key = |p: &Pair| (p.kind == CollisionKind::EdgeEdge, p.vertices);
     let kept = candidates_at(broad_margin(&params));
-    let lost: Vec<&Pair> = hits.iter().filter(|p| !kept.contains(&key(p))).collect();
+    let lost: Vec<&Pair> = hits
+        .iter()
+        .filter(|p| !kept.contains(&pair_key(p)))
+        .collect();
     assert!(
         lost.is_empty(),
         "{} hits are not candidates: {:?}",
@@ -453,7 +460,7 @@ fn the_broad_phase_margin_keeps_every_pair_that_comes_within_the_separation() {
     );
     let narrower = candidates_at(0.35 * params.min_separation);
     assert!(
-        hits.iter().any(|p| !narrower.contains(&key(p))),
+        hits.iter().any(|p| !narrower.contains(&pair_key(p))),
         "a smaller margin loses nothing: the test would not notice a wrong one"
     );
 }
