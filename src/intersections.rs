@@ -1,18 +1,24 @@
 //! Static self-intersection check: pairs of faces whose triangles intersect, skipping pairs
 //! that share a (welded) vertex, decided exactly.
 //!
-//! - [`checker`](crate::intersections::checker): the same check of one mesh at many poses, the hierarchy's layout made once.
-//! - [`exact`](crate::intersections::exact): the exact triangle-triangle test (Shewchuk's adaptive predicates).
+//! - [`checker`]: the same check of one mesh at many poses, the hierarchy's layout made once.
+//! - [`exact`]: the exact triangle-triangle test (Shewchuk's adaptive predicates).
 //! - `neighbour_masks`: per pair of leaves of a fixed layout, the triangle pairs of faces
 //!   sharing a welded vertex, for the checker to skip.
-//! - [`filter`](crate::intersections::filter): the same answer, with the clear cases decided in floating point under a
+//! - [`filter`]: the same answer, with the clear cases decided in floating point under a
 //!   rigorous error bound.
-//! - [`triangle_tree`](crate::intersections::triangle_tree): triangles in a Morton-ordered box hierarchy
+//! - [`triangle_tree`]: triangles in a Morton-ordered box hierarchy
 //!   ([`crate::ccd::box_tree`]), whose overlapping pairs are decided as they are found.
 //!
 //! Touching counts as intersecting. The answer is the same as deciding every triangle pair
-//! whose boxes overlap with [`triangles_intersect`](crate::intersections::triangles_intersect) (the old check): the hierarchy only skips
+//! whose boxes overlap with [`triangles_intersect`] (the old check): the hierarchy only skips
 //! pairs whose boxes are disjoint, and the filter only answers where it is certain.
+//!
+//! [`checker`]: crate::intersections::checker
+//! [`exact`]: crate::intersections::exact
+//! [`filter`]: crate::intersections::filter
+//! [`triangle_tree`]: crate::intersections::triangle_tree
+//! [`triangles_intersect`]: crate::intersections::triangles_intersect
 
 pub mod checker;
 pub mod exact;

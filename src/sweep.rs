@@ -2,12 +2,16 @@
 //! itself (DESIGN section 3, the paper's section 4).
 //!
 //! Vertex paths run from the mush `s_i` to the full Delta Mush result `s_i + F_i d_i`; the
-//! sweep ([`events`](crate::sweep::events)) stops each vertex short of its first contact, which gives the per-vertex
-//! delta scale `a_i`. Then the quality passes ([`quality`](crate::sweep::quality): delta-scale smoothing, the paper's
+//! sweep ([`events`]) stops each vertex short of its first contact, which gives the per-vertex
+//! delta scale `a_i`. Then the quality passes ([`quality`]: delta-scale smoothing, the paper's
 //! tangential smoothing) each move towards a target through the same checked sweep, so
 //! every change of positions after the mush is a CCD-checked motion from a state free of new
 //! intersections. Pairs already intersecting in the rest mesh are excluded
-//! ([`exclusions`](crate::sweep::exclusions)); pairs in contact in the mush are reported and left out.
+//! ([`exclusions`]); pairs in contact in the mush are reported and left out.
+//!
+//! [`events`]: crate::sweep::events
+//! [`quality`]: crate::sweep::quality
+//! [`exclusions`]: crate::sweep::exclusions
 
 pub mod events;
 pub mod exclusions;

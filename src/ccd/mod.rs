@@ -1,19 +1,29 @@
 //! Continuous collision detection for linearly moving points, edges and triangles.
 //!
-//! - [`narrow`](crate::ccd::narrow): conservative vertex-face and edge-edge CCD (Tight-Inclusion, from its
+//! - [`narrow`]: conservative vertex-face and edge-edge CCD (Tight-Inclusion, from its
 //!   mathematics): never misses a contact, returns a time of impact never later than the true one.
-//! - [`broad`](crate::ccd::broad): swept-box broad phase (BVH) built and queried in parallel.
-//! - [`box_tree`](crate::ccd::box_tree): a Morton-ordered 4-wide box tree for every overlapping pair of boxes
+//! - [`broad`]: swept-box broad phase (BVH) built and queried in parallel.
+//! - [`box_tree`]: a Morton-ordered 4-wide box tree for every overlapping pair of boxes
 //!   that move every frame (the static mode and the static self-intersection check).
-//! - [`morton`](crate::ccd::morton): Morton codes of points and the radix sort by them (the box tree's order).
-//! - [`occupancy`](crate::ccd::occupancy): a coarse bit grid of boxes, to keep only what may meet a focus region.
-//! - [`focused`](crate::ccd::focused): the sweep's broad phase: sorted candidates of a focus region, from one
+//! - [`morton`]: Morton codes of points and the radix sort by them (the box tree's order).
+//! - [`occupancy`]: a coarse bit grid of boxes, to keep only what may meet a focus region.
+//! - [`focused`]: the sweep's broad phase: sorted candidates of a focus region, from one
 //!   swept box per vertex.
-//! - [`radix`](crate::ccd::radix): a radix sort of integer keys gathered in chunks.
-//! - [`split_order`](crate::ccd::split_order): recursive median splits at powers of two, the box tree's order when it
+//! - [`radix`]: a radix sort of integer keys gathered in chunks.
+//! - [`split_order`]: recursive median splits at powers of two, the box tree's order when it
 //!   is laid out once (the static self-intersection checker).
-//! - [`focus`](crate::ccd::focus): the split of a search restricted to a focus region (flagged items and the
+//! - [`focus`]: the split of a search restricted to a focus region (flagged items and the
 //!   others that may meet them).
+//!
+//! [`narrow`]: crate::ccd::narrow
+//! [`broad`]: crate::ccd::broad
+//! [`box_tree`]: crate::ccd::box_tree
+//! [`morton`]: crate::ccd::morton
+//! [`occupancy`]: crate::ccd::occupancy
+//! [`focused`]: crate::ccd::focused
+//! [`radix`]: crate::ccd::radix
+//! [`split_order`]: crate::ccd::split_order
+//! [`focus`]: crate::ccd::focus
 
 pub mod box_tree;
 pub mod broad;

@@ -27,21 +27,23 @@ pub fn smoothed_scales(
     let ids = flagged(scales.len(), roi);
     let mut current = scales.to_vec();
     for _ in 0..iterations {
-        // All updates of one iteration read the previous iteration's scales.
-        let updated: Vec<f64> = ids
-            .iter()
-            .map(|&v| {
-                let neighbors = topology.neighbors(v);
-                let sum: f64 = neighbors.iter().map(|&n| current[n as usize]).sum();
-                let own = current[v as usize];
-                own.min((own + sum) / (1 + neighbors.len()) as f64)
-            })
-            .collect();
-        for (&v, a) in ids.iter().zip(updated) {
-            current[v as usize] = a;
-        }
+        jacobi_step(&ids, &mut current, |v, previous| {
+            let neighbors = topology.neighbors(v);
+            let sum: f64 = neighbors.iter().map(|&n| previous[n as usize]).sum();
+            let own = previous[v as usize];
+            own.min((own + sum) / (1 + neighbors.len()) as f64)
+        });
     }
     current
+}
+
+/// One Jacobi iteration over the vertices `ids`: every new value is computed from `values`
+/// as the previous iteration left them, then all are written.
+fn jacobi_step<T: Copy>(ids: &[u32], values: &mut [T], update: impl Fn(u32, &[T]) -> T) {
+    let updated: Vec<T> = ids.iter().map(|&v| update(v, values)).collect();
+    for (&v, value) in ids.iter().zip(updated) {
+        values[v as usize] = value;
+    }
 }
 
 /// The vertices `0..count` flagged in `flags` (all of them without flags), ascending.
@@ -86,22 +88,15 @@ pub fn tangential_target(
     let mut current = positions.to_vec();
     for _ in 0..iterations {
         let normals = vertex_normals(&triangles, &current);
-        // All moves of one iteration read the previous iteration's positions.
-        let moved: Vec<DVec3> = ids
-            .iter()
-            .map(|&v| {
-                let neighbors = topology.neighbors(v);
-                let sum: DVec3 = neighbors.iter().map(|&n| current[n as usize]).sum();
-                let own = current[v as usize];
-                let offset = sum / neighbors.len() as f64 - own;
-                let n = normals[v as usize].normalize_or_zero();
-                let tangential = offset - n * n.dot(offset);
-                own + tangential * TANGENTIAL_STEP
-            })
-            .collect();
-        for (&v, p) in ids.iter().zip(moved) {
-            current[v as usize] = p;
-        }
+        jacobi_step(&ids, &mut current, |v, previous| {
+            let neighbors = topology.neighbors(v);
+            let sum: DVec3 = neighbors.iter().map(|&n| previous[n as usize]).sum();
+            let own = previous[v as usize];
+            let offset = sum / neighbors.len() as f64 - own;
+            let n = normals[v as usize].normalize_or_zero();
+            let tangential = offset - n * n.dot(offset);
+            own + tangential * TANGENTIAL_STEP
+        });
     }
     current
 }
