@@ -5,7 +5,8 @@
 //!
 //! `cargo bench --bench sweep_frames` (`DM_BENCH_FILE=... DM_BENCH_TIMES=9,7` to change;
 //! `DM_BENCH_TOLERANCE`, `DM_BENCH_MAX_ITER` override the CCD settings, `DM_BENCH_STATS=1`
-//! prints the main sweep's counts, `DM_BENCH_THREADS=1` picks the thread counts,
+//! prints the main sweep's counts and a digest of the resolved positions and delta scales (to
+//! check that a change leaves every result bit for bit as it was), `DM_BENCH_THREADS=1` picks the thread counts,
 //! `DM_BENCH_CPU=1` prints each resolution's CPU time on the calling thread: on one thread,
 //! a figure that other processes on a shared machine disturb far less than wall time).
 //! Not criterion: one frame takes far longer than criterion's minimum sample count allows.
@@ -28,6 +29,17 @@ fn thread_cpu_ns() -> u64 {
         .parse()
         .unwrap()
 }
+/// A hash of the bits of every resolved position and delta scale.
+fn result_digest(positions: &[Vec3], scales: &[f32]) -> u64 {
+    use std::hash::{DefaultHasher, Hasher};
+    let mut hasher = DefaultHasher::new();
+    let coordinates = positions.iter().flat_map(|p| p.to_array());
+    for value in coordinates.chain(scales.iter().copied()) {
+        hasher.write_u32(value.to_bits());
+    }
+    hasher.finish()
+}
+
 /// Median of `values`.
 fn median(mut values: Vec<f64>) -> f64 {
     values.sort_by(f64::total_cmp);
@@ -60,6 +72,8 @@ fn run_once(rig: &mut character_rig::Rig, resolver: &mut CollisionResolver, time
     }
     if std::env::var("DM_BENCH_STATS").is_ok() {
         eprintln!("{:?}", resolver.last_sweep());
+        let digest = result_digest(&positions, resolver.delta_scales());
+        eprintln!("t={time}: digest of the resolved positions and delta scales {digest:016x}");
     }
     let whole = rig.evaluate_ours(&bones);
     Run {
