@@ -284,7 +284,8 @@ typedef struct dm_settings {
      */
     float min_separation;
     /**
-     * CCD tolerance, fraction of the rest bounding-box diagonal. Default 1e-5 (a tenth of the default minimum separation).
+     * CCD tolerance, fraction of the rest bounding-box diagonal. Default 1e-4 (the default
+     * minimum separation: a stopped vertex keeps a gap of one to about two separations).
      */
     double ccd_tolerance;
     /**

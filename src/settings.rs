@@ -62,7 +62,10 @@ pub struct CollisionSettings {
     /// Gap kept between colliding elements, as a fraction of the rest mesh's bounding-box
     /// diagonal. Default 1e-4.
     pub min_separation: f32,
-    /// CCD co-domain tolerance, as a fraction of the rest bounding-box diagonal. Default 1e-5 (a tenth of the default minimum separation).
+    /// CCD co-domain tolerance, as a fraction of the rest bounding-box diagonal. Default 1e-4,
+    /// the default minimum separation: a time of impact is never late, and early by at most
+    /// about this distance, so a stopped vertex keeps a gap of one to about two separations. A
+    /// finer tolerance stops vertices closer to that gap at a higher narrow-phase cost.
     pub ccd_tolerance: f64,
     /// CCD iteration cap per query (a safe speed knob: only TOI accuracy suffers). Default 10000.
     pub ccd_max_iterations: u32,
@@ -80,7 +83,7 @@ impl Default for CollisionSettings {
         Self {
             enabled: true,
             min_separation: 1e-4,
-            ccd_tolerance: 1e-5,
+            ccd_tolerance: 1e-4,
             ccd_max_iterations: 10_000,
             tangential_smoothing_iterations: 2,
             scale_smoothing_iterations: 2,

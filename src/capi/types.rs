@@ -133,7 +133,8 @@ pub struct dm_settings {
     /// Gap kept between colliding elements, fraction of the rest bounding-box diagonal.
     /// Default 1e-4.
     pub min_separation: f32,
-    /// CCD tolerance, fraction of the rest bounding-box diagonal. Default 1e-5 (a tenth of the default minimum separation).
+    /// CCD tolerance, fraction of the rest bounding-box diagonal. Default 1e-4 (the default
+    /// minimum separation: a stopped vertex keeps a gap of one to about two separations).
     pub ccd_tolerance: f64,
     /// CCD iteration cap per query (lower = faster, less precise TOI, never unsafe).
     /// Default 10000.
