@@ -158,17 +158,18 @@ pub fn provably_apart(
     distance > reach + contact + slack
 }
 
-/// The largest displacement of a corner of one element relative to a corner of the other.
-fn relative_reach(kind: CollisionKind, start: &[DVec3; 4], end: &[DVec3; 4]) -> f64 {
-    let u: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
+/// The largest displacement of a corner of one element relative to a corner of the other,
+/// given each corner's displacement `travel`. The square root of the largest square is the
+/// largest root (the root is correctly rounded, so monotone): one root instead of four.
+fn relative_reach(kind: CollisionKind, travel: &[DVec3; 4]) -> f64 {
     let split = first_corners(kind);
-    let mut reach: f64 = 0.0;
-    for a in &u[..split] {
-        for b in &u[split..] {
-            reach = reach.max((*a - *b).length());
+    let mut reach_squared: f64 = 0.0;
+    for a in &travel[..split] {
+        for b in &travel[split..] {
+            reach_squared = higher(reach_squared, (*a - *b).length_squared());
         }
     }
-    reach
+    reach_squared.sqrt()
 }
 
 /// A time in `[0, 1]` of the linear motion from `start` to `end` before which the pair
@@ -208,11 +209,17 @@ pub fn contact_free_time_from(
         // No axis separates the elements by more than their distance: nothing to prove.
         return 0.0;
     }
-    let reach = relative_reach(kind, start, end);
+    let travel: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
+    let reach = relative_reach(kind, &travel);
     if reach < margin {
         return f64::INFINITY;
     }
-    let along_gap = closing_along(start_gap / start_gap.length(), kind, start, end);
+    let axis = start_gap / start_gap.length();
+    let along_gap = by_split(
+        kind,
+        || closing_along::<1>(axis, start, &travel),
+        || closing_along::<2>(axis, start, &travel),
+    );
     let free = (margin / reach).max(along_gap.free_time(contact + slack));
     // The axis test costs the closest points at the end: only when the bounds fall short.
     if free < 1.0 && axis_separated(kind, start, end, start_gap, contact, slack) {
@@ -248,33 +255,22 @@ impl AxisGap {
     }
 }
 
-/// The [`AxisGap`] of the pair along unit `axis` under the motion from `start` to `end`.
-/// Along the direction between the closest points at the start, the gap at the start is the
-/// distance itself (for convex elements that direction separates them), and the closing
-/// rate counts only motion along it, never more than the relative reach: a pair sliding
-/// past is not slowed down.
-fn closing_along(
+/// The [`AxisGap`] of the pair along unit `axis` under the motion from `start` by
+/// `travel` (each corner's displacement). Along the direction between the closest points
+/// at the start, the gap at the start is the distance itself (for convex elements that
+/// direction separates them), and the closing rate counts only motion along it, never more
+/// than the relative reach: a pair sliding past is not slowed down.
+fn closing_along<const SPLIT: usize>(
     axis: DVec3,
-    kind: CollisionKind,
     start: &[DVec3; 4],
-    end: &[DVec3; 4],
+    travel: &[DVec3; 4],
 ) -> AxisGap {
-    let (a, b) = split(kind, start);
-    let split_at = a.len();
-    let rise = |k: usize| axis.dot(end[k] - start[k]);
-    let lowest_first = extent_along(axis, a.iter()).0;
-    let highest_second = extent_along(axis, b.iter()).1;
-    let slowest_first = (0..split_at).map(rise).fold(f64::INFINITY, f64::min);
-    let fastest_second = (split_at..4).map(rise).fold(f64::NEG_INFINITY, f64::max);
+    let [first, second] = spans::<SPLIT>(heights(axis, start));
+    let [rise_first, rise_second] = spans::<SPLIT>(heights(axis, travel));
     AxisGap {
-        start: lowest_first - highest_second,
-        closing: fastest_second - slowest_first,
+        start: first.0 - second.1,
+        closing: rise_second.1 - rise_first.0,
     }
-}
-
-/// The two elements' corners: `(first, second)`.
-fn split(kind: CollisionKind, x: &[DVec3; 4]) -> (&[DVec3], &[DVec3]) {
-    x.split_at(first_corners(kind))
 }
 
 /// How many of a pair's four corners belong to its first element.
@@ -285,43 +281,69 @@ fn first_corners(kind: CollisionKind) -> usize {
     }
 }
 
-/// Which side of the other element along `gauge`'s axis the first lies on, by more than its
-/// gap: +1 above, -1 below, 0 neither.
-fn side_along(gauge: &Gauge, kind: CollisionKind, x: &[DVec3; 4]) -> i32 {
-    let (a, b) = split(kind, x);
-    gauge.side(
-        extent_along(gauge.axis, a.iter()),
-        extent_along(gauge.axis, b.iter()),
-    )
+/// The heights of four points along `axis`: `axis.dot(x[k])`, the same arithmetic.
+#[inline]
+fn heights(axis: DVec3, x: &[DVec3; 4]) -> [f64; 4] {
+    x.map(|p| axis.dot(p))
 }
 
-/// Which side of the other element along `gauge`'s axis the first lies on by more than its
-/// gap, wherever each corner is on its segment from `start` to `end`: +1 above, -1 below, 0
-/// neither. Every point of an element is then a convex combination of its corners' segment
-/// ends, so the extents of those ends bound the element's however its corners stop.
-fn hull_side_along(
-    gauge: &Gauge,
-    kind: CollisionKind,
-    start: &[DVec3; 4],
-    end: &[DVec3; 4],
-) -> i32 {
-    let split = first_corners(kind);
-    // Lowest and highest of each element's segment ends along the axis (fixed size, so the
-    // loop unrolls).
-    let mut extents = [(f64::INFINITY, f64::NEG_INFINITY); 2];
-    for k in 0..4 {
-        let (s, e) = (gauge.axis.dot(start[k]), gauge.axis.dot(end[k]));
-        let side = &mut extents[usize::from(k >= split)];
-        *side = (side.0.min(s.min(e)), side.1.max(s.max(e)));
+/// `lo.min(value)` for a `lo` that is not NaN, by one comparison: a NaN `value` leaves
+/// `lo`, as `f64::min` does (a zero's sign may differ, which no gap tested here sees).
+#[inline]
+fn lower(lo: f64, value: f64) -> f64 {
+    if value < lo { value } else { lo }
+}
+
+/// `hi.max(value)` for a `hi` that is not NaN, as [`lower`] does for the minimum.
+#[inline]
+fn higher(hi: f64, value: f64) -> f64 {
+    if value > hi { value } else { hi }
+}
+
+/// The lowest and highest of `values`, NaN ones ignored (infinite bounds when none is
+/// left), as folding with `f64::min` and `f64::max` gives them.
+#[inline]
+fn span(values: &[f64]) -> (f64, f64) {
+    values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lower(lo, v), higher(hi, v))
+        })
+}
+
+/// The [`span`]s of the first `SPLIT` of four heights (the first element's corners) and of
+/// the rest (the second's).
+#[inline]
+fn spans<const SPLIT: usize>(heights: [f64; 4]) -> [(f64, f64); 2] {
+    [span(&heights[..SPLIT]), span(&heights[SPLIT..])]
+}
+
+/// The [`spans`] of the heights of each corner's segment ends: every point of an element
+/// is a convex combination of its corners' segment ends, so these bound the element's
+/// however its corners stop on their segments.
+#[inline]
+fn hull_spans<const SPLIT: usize>(start: [f64; 4], end: [f64; 4]) -> [(f64, f64); 2] {
+    let join = |(a_lo, a_hi): (f64, f64), (b_lo, b_hi): (f64, f64)| {
+        (lower(a_lo, b_lo), higher(a_hi, b_hi))
+    };
+    let ([s0, s1], [e0, e1]) = (spans::<SPLIT>(start), spans::<SPLIT>(end));
+    [join(s0, e0), join(s1, e1)]
+}
+
+/// `run::<SPLIT>()` with `SPLIT` the number of the first element's corners of `kind`
+/// ([`first_corners`]), so fixed-size loops unroll.
+#[inline]
+fn by_split<R>(kind: CollisionKind, run1: impl FnOnce() -> R, run2: impl FnOnce() -> R) -> R {
+    match kind {
+        CollisionKind::VertexFace => run1(),
+        CollisionKind::EdgeEdge => run2(),
     }
-    gauge.side(extents[0], extents[1])
 }
 
-/// A fixed direction, not normalised, and the gap to beat along it. Extents along the raw axis
-/// are `|axis|` times the true ones, so a gap `g` is beaten when `d > g |axis|`; compared in
+/// The gap to beat along a fixed direction, not normalised. Extents along the raw axis are
+/// `|axis|` times the true ones, so a gap `g` is beaten when `d > g |axis|`; compared in
 /// squares, that needs no square root nor division.
 struct Gauge {
-    axis: DVec3,
     /// `(g |axis|)^2`.
     gap_squared: f64,
 }
@@ -329,17 +351,19 @@ struct Gauge {
 impl Gauge {
     /// The gauge of `axis` for gap `gap >= 0`; `None` for a zero or non-finite axis, or one so
     /// short that the squared gap underflows (no side can be decided along it).
+    #[inline]
     fn new(axis: DVec3, gap: f64) -> Option<Self> {
         let length_squared = axis.length_squared();
         let gap_squared = gap * gap * length_squared;
         let usable =
             length_squared > 0.0 && length_squared.is_finite() && (gap_squared > 0.0 || gap == 0.0);
-        usable.then_some(Self { axis, gap_squared })
+        usable.then_some(Self { gap_squared })
     }
 
     /// +1 when the extent `first` (lowest, highest) lies above `second` by more than the
     /// gap, -1 when below, 0 otherwise.
-    fn side(&self, (a_lo, a_hi): (f64, f64), (b_lo, b_hi): (f64, f64)) -> i32 {
+    #[inline]
+    fn side(&self, [(a_lo, a_hi), (b_lo, b_hi)]: [(f64, f64); 2]) -> i32 {
         let beats = |d: f64| d > 0.0 && d * d > self.gap_squared;
         if beats(a_lo - b_hi) {
             1
@@ -349,14 +373,6 @@ impl Gauge {
             0
         }
     }
-}
-
-/// The lowest and highest of `points` along `axis`.
-fn extent_along<'p>(axis: DVec3, points: impl Iterator<Item = &'p DVec3>) -> (f64, f64) {
-    points.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-        let d = axis.dot(*p);
-        (lo.min(d), hi.max(d))
-    })
 }
 
 /// Whether one of `axes` separates the pair by more than `contact` (Euclidean; `slack`
@@ -371,9 +387,25 @@ pub fn hull_separated(
     contact: f64,
     slack: f64,
 ) -> bool {
+    by_split(
+        kind,
+        || hull_separated_split::<1>(start, end, axes, contact + slack),
+        || hull_separated_split::<2>(start, end, axes, contact + slack),
+    )
+}
+
+/// [`hull_separated`] with gap `gap` for a pair whose first element has `SPLIT` corners.
+fn hull_separated_split<const SPLIT: usize>(
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    axes: &[DVec3],
+    gap: f64,
+) -> bool {
     axes.iter().any(|&axis| {
-        Gauge::new(axis, contact + slack)
-            .is_some_and(|gauge| hull_side_along(&gauge, kind, start, end) != 0)
+        Gauge::new(axis, gap).is_some_and(|gauge| {
+            let spans = hull_spans::<SPLIT>(heights(axis, start), heights(axis, end));
+            gauge.side(spans) != 0
+        })
     })
 }
 
@@ -407,16 +439,32 @@ pub fn axis_separated(
     slack: f64,
 ) -> bool {
     let separates = |axis: DVec3| {
-        Gauge::new(axis, contact + slack).is_some_and(|gauge| {
-            let first = side_along(&gauge, kind, start);
-            first != 0 && first == side_along(&gauge, kind, end)
-        })
+        by_split(
+            kind,
+            || separates_at_both_ends::<1>(axis, start, end, contact + slack),
+            || separates_at_both_ends::<2>(axis, start, end, contact + slack),
+        )
     };
     if separates(plane_normal(kind, start)) || separates(start_gap) {
         return true;
     }
     let (p, q) = closest_points(kind, end);
     separates(plane_normal(kind, end)) || separates(p - q)
+}
+
+/// Whether `axis` separates the pair (first element of `SPLIT` corners) by more than `gap`
+/// on the same side at `start` and at `end`.
+#[inline]
+fn separates_at_both_ends<const SPLIT: usize>(
+    axis: DVec3,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    gap: f64,
+) -> bool {
+    Gauge::new(axis, gap).is_some_and(|gauge| {
+        let first = gauge.side(spans::<SPLIT>(heights(axis, start)));
+        first != 0 && first == gauge.side(spans::<SPLIT>(heights(axis, end)))
+    })
 }
 
 #[cfg(test)]
