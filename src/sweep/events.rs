@@ -33,7 +33,7 @@ use crate::ccd::narrow::CcdOptions;
 use crate::sweep::groups::independent_groups;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
 use crate::sweep::separation::{
-    closest_points, contact_free_time_from, hull_separated, plane_normals, provably_apart,
+    AxisProof, axis_proof, closest_points, contact_free_time_after, plane_normals, provably_apart,
 };
 use crate::sweep::{Collision, CollisionKind};
 
@@ -540,7 +540,8 @@ fn initial_state(
     // at the full separation, with no closest points needed.
     let normals = plane_normals(pair.kind, &start, &end);
     let widest = params.min_separation * SEPARATION_LEVELS[0] * 3f64.sqrt();
-    if hull_separated(pair.kind, &start, &end, &normals, widest, params.slack) {
+    let by_normals = axis_proof(pair.kind, &start, &end, &normals, widest, params.slack);
+    if by_normals == AxisProof::Hull {
         return Start::Apart {
             separation: params.min_separation,
         };
@@ -558,7 +559,11 @@ fn initial_state(
             let gap = Gap {
                 vector: p - q,
                 reach: &reach,
-                normals: (separation < params.min_separation).then_some(normals),
+                normals: if separation < params.min_separation {
+                    Normals::Untried(normals)
+                } else {
+                    Normals::Tried(by_normals)
+                },
             };
             bounded_state(pair.kind, &start, &end, gap, separation, params.slack)
         })
@@ -570,16 +575,38 @@ fn initial_state(
 struct Gap<'a> {
     vector: DVec3,
     reach: &'a [f64; 4],
-    /// The plane normals at the start and the end ([`plane_normals`]), when they are still
-    /// worth trying (they failed at a larger separation than the pair's).
-    normals: Option<[DVec3; 2]>,
+    /// The plane normals at the start and the end ([`plane_normals`]).
+    normals: Normals,
+}
+
+/// A pair's plane normals at the start and the end ([`plane_normals`]), as
+/// [`initial_state`] left them.
+#[derive(Clone, Copy)]
+enum Normals {
+    /// Tried at the pair's own separation (the widest, [`SEPARATION_LEVELS`]`[0]`): what
+    /// they proved there, short of [`AxisProof::Hull`].
+    Tried(AxisProof),
+    /// Still worth trying: they failed at a larger separation than the pair's.
+    Untried([DVec3; 2]),
 }
 
 impl Gap<'_> {
-    /// The axes [`hull_separated`] tries for this pair (zero ones are skipped).
+    /// The axes [`axis_proof`] tries for this pair (zero ones are skipped).
     fn axes(&self) -> [DVec3; 3] {
-        let [n0, n1] = self.normals.unwrap_or([DVec3::ZERO; 2]);
+        let [n0, n1] = match self.normals {
+            Normals::Untried(normals) => normals,
+            Normals::Tried(_) => [DVec3::ZERO; 2],
+        };
         [self.vector, n0, n1]
+    }
+
+    /// What the start axes (the gap vector and the plane normals) prove at the pair's
+    /// separation, given `by_axes`, [`axis_proof`] along [`axes`](Self::axes).
+    fn start_axes_proof(&self, by_axes: AxisProof) -> AxisProof {
+        match self.normals {
+            Normals::Untried(_) => by_axes,
+            Normals::Tried(by_normals) => by_axes.max(by_normals),
+        }
     }
 }
 
@@ -595,14 +622,17 @@ fn bounded_state(
     slack: f64,
 ) -> Start {
     let contact = separation * 3f64.sqrt();
-    if provably_apart(kind, gap.vector.length(), gap.reach, contact, slack)
-        || hull_separated(kind, start, end, &gap.axes(), contact, slack)
-    {
+    if provably_apart(kind, gap.vector.length(), gap.reach, contact, slack) {
+        return Start::Apart { separation };
+    }
+    let by_axes = axis_proof(kind, start, end, &gap.axes(), contact, slack);
+    if by_axes == AxisProof::Hull {
         return Start::Apart { separation };
     }
     // Infinity (apart under this motion only) leaves it live without a queue entry, to be
     // tested again if a vertex freezes.
-    let free = contact_free_time_from(kind, start, end, gap.vector, contact, slack);
+    let tried = gap.start_axes_proof(by_axes);
+    let free = contact_free_time_after(kind, start, end, gap.vector, Some(tried), contact, slack);
     let next = (free < 1.0).then_some(Pending {
         time: free,
         exact: false,
@@ -828,12 +858,15 @@ impl<'a> EventLoop<'a> {
         let travel: [f64; 4] = std::array::from_fn(|k| (end[k] - start[k]).length());
         let slack = self.params.slack;
         let [n0, n1] = plane_normals(pair.kind, &start, &end);
-        if provably_apart(pair.kind, (p - q).length(), &travel, contact, slack)
-            || hull_separated(pair.kind, &start, &end, &[p - q, n0, n1], contact, slack)
-        {
+        if provably_apart(pair.kind, (p - q).length(), &travel, contact, slack) {
             return Plan::Retired;
         }
-        let free = contact_free_time_from(pair.kind, &start, &end, p - q, contact, slack);
+        let tried = axis_proof(pair.kind, &start, &end, &[p - q, n0, n1], contact, slack);
+        if tried == AxisProof::Hull {
+            return Plan::Retired;
+        }
+        let free =
+            contact_free_time_after(pair.kind, &start, &end, p - q, Some(tried), contact, slack);
         if free >= 1.0 {
             Plan::Idle
         } else if free * remaining >= MIN_BOUND_STEP {

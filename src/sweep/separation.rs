@@ -204,6 +204,23 @@ pub fn contact_free_time_from(
     contact: f64,
     slack: f64,
 ) -> f64 {
+    contact_free_time_after(kind, start, end, start_gap, None, contact, slack)
+}
+
+/// [`contact_free_time_from`] for a pair whose start axes (`start_gap` and the plane normals
+/// at both ends, [`plane_normals`]) [`axis_proof`] may have tried at the same `contact` and
+/// `slack`: `tried` is what it found (short of [`AxisProof::Hull`], which needs no time),
+/// and then, of the axis test, only the direction between the closest points at the end is
+/// left to try. `None` tries them all.
+pub fn contact_free_time_after(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    start_gap: DVec3,
+    tried: Option<AxisProof>,
+    contact: f64,
+    slack: f64,
+) -> f64 {
     let margin = start_gap.length() - contact - slack;
     if margin <= 0.0 {
         // No axis separates the elements by more than their distance: nothing to prove.
@@ -222,7 +239,7 @@ pub fn contact_free_time_from(
     );
     let free = (margin / reach).max(along_gap.free_time(contact + slack));
     // The axis test costs the closest points at the end: only when the bounds fall short.
-    if free < 1.0 && axis_separated(kind, start, end, start_gap, contact, slack) {
+    if free < 1.0 && separated_at_ends(kind, start, end, start_gap, tried, contact + slack) {
         f64::INFINITY
     } else {
         free
@@ -284,7 +301,8 @@ fn first_corners(kind: CollisionKind) -> usize {
 /// The heights of four points along `axis`: `axis.dot(x[k])`, the same arithmetic.
 #[inline]
 fn heights(axis: DVec3, x: &[DVec3; 4]) -> [f64; 4] {
-    x.map(|p| axis.dot(p))
+    let [a, b, c, d] = x;
+    [axis.dot(*a), axis.dot(*b), axis.dot(*c), axis.dot(*d)]
 }
 
 /// `lo.min(value)` for a `lo` that is not NaN, by one comparison: a NaN `value` leaves
@@ -318,15 +336,28 @@ fn spans<const SPLIT: usize>(heights: [f64; 4]) -> [(f64, f64); 2] {
     [span(&heights[..SPLIT]), span(&heights[SPLIT..])]
 }
 
-/// The [`spans`] of the heights of each corner's segment ends: every point of an element
-/// is a convex combination of its corners' segment ends, so these bound the element's
-/// however its corners stop on their segments.
+/// The elements' [`spans`] along `axis` at `start` and at `end` (spelled out: an array's
+/// `map` is not always inlined).
 #[inline]
-fn hull_spans<const SPLIT: usize>(start: [f64; 4], end: [f64; 4]) -> [(f64, f64); 2] {
+fn end_spans<const SPLIT: usize>(
+    axis: DVec3,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+) -> [[(f64, f64); 2]; 2] {
+    [
+        spans::<SPLIT>(heights(axis, start)),
+        spans::<SPLIT>(heights(axis, end)),
+    ]
+}
+
+/// The elements' spans over each corner's segment, from their [`spans`] at its two ends
+/// ([`end_spans`]): every point of an element is a convex combination of its corners'
+/// segment ends, so these bound the element's however its corners stop on their segments.
+#[inline]
+fn hull_spans([[s0, s1], [e0, e1]]: [[(f64, f64); 2]; 2]) -> [(f64, f64); 2] {
     let join = |(a_lo, a_hi): (f64, f64), (b_lo, b_hi): (f64, f64)| {
         (lower(a_lo, b_lo), higher(a_hi, b_hi))
     };
-    let ([s0, s1], [e0, e1]) = (spans::<SPLIT>(start), spans::<SPLIT>(end));
     [join(s0, e0), join(s1, e1)]
 }
 
@@ -373,6 +404,14 @@ impl Gauge {
             0
         }
     }
+
+    /// Whether the elements' spans at the start and at the end (`[start, end]`) lie apart
+    /// by more than the gap, on the same [`side`](Self::side).
+    #[inline]
+    fn same_side(&self, [start, end]: [[(f64, f64); 2]; 2]) -> bool {
+        let first = self.side(start);
+        first != 0 && first == self.side(end)
+    }
 }
 
 /// Whether one of `axes` separates the pair by more than `contact` (Euclidean; `slack`
@@ -387,26 +426,63 @@ pub fn hull_separated(
     contact: f64,
     slack: f64,
 ) -> bool {
+    axis_proof(kind, start, end, axes, contact, slack) == AxisProof::Hull
+}
+
+/// The strongest separation one of a set of axes proves ([`axis_proof`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum AxisProof {
+    /// None of the axes separates the pair at both ends of the motion.
+    None,
+    /// One separates it on the same side at both ends of the linear motion (as
+    /// [`axis_separated`] tests): apart throughout that motion only.
+    Ends,
+    /// One separates it wherever each corner stops on its segment ([`hull_separated`]).
+    /// The extents at either end lie within those over the segments, so this implies
+    /// `Ends`.
+    Hull,
+}
+
+/// [`hull_separated`], telling as well whether the axes separate the pair at both ends
+/// of the motion when they do not along the whole segments: the axis test
+/// ([`axis_separated`]) along the same axes, from the same corner heights.
+pub fn axis_proof(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    axes: &[DVec3],
+    contact: f64,
+    slack: f64,
+) -> AxisProof {
     by_split(
         kind,
-        || hull_separated_split::<1>(start, end, axes, contact + slack),
-        || hull_separated_split::<2>(start, end, axes, contact + slack),
+        || axis_proof_split::<1>(start, end, axes, contact + slack),
+        || axis_proof_split::<2>(start, end, axes, contact + slack),
     )
 }
 
-/// [`hull_separated`] with gap `gap` for a pair whose first element has `SPLIT` corners.
-fn hull_separated_split<const SPLIT: usize>(
+/// [`axis_proof`] with gap `gap` for a pair whose first element has `SPLIT` corners; it
+/// stops at the first axis that proves [`AxisProof::Hull`].
+fn axis_proof_split<const SPLIT: usize>(
     start: &[DVec3; 4],
     end: &[DVec3; 4],
     axes: &[DVec3],
     gap: f64,
-) -> bool {
-    axes.iter().any(|&axis| {
-        Gauge::new(axis, gap).is_some_and(|gauge| {
-            let spans = hull_spans::<SPLIT>(heights(axis, start), heights(axis, end));
-            gauge.side(spans) != 0
-        })
-    })
+) -> AxisProof {
+    let mut proof = AxisProof::None;
+    for &axis in axes {
+        let Some(gauge) = Gauge::new(axis, gap) else {
+            continue;
+        };
+        let ends = end_spans::<SPLIT>(axis, start, end);
+        if gauge.side(hull_spans(ends)) != 0 {
+            return AxisProof::Hull;
+        }
+        if proof == AxisProof::None && gauge.same_side(ends) {
+            proof = AxisProof::Ends;
+        }
+    }
+    proof
 }
 
 /// The plane normals of the pair at the start and the end of a motion ([`hull_separated`]'s
@@ -438,18 +514,39 @@ pub fn axis_separated(
     contact: f64,
     slack: f64,
 ) -> bool {
+    separated_at_ends(kind, start, end, start_gap, None, contact + slack)
+}
+
+/// [`axis_separated`] with gap `gap`, given what [`axis_proof`] found along the start axes
+/// (`start_gap` and the plane normals) if it tried them at that gap. The closest points at
+/// the end cost most: their direction comes last.
+fn separated_at_ends(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    start_gap: DVec3,
+    tried: Option<AxisProof>,
+    gap: f64,
+) -> bool {
     let separates = |axis: DVec3| {
         by_split(
             kind,
-            || separates_at_both_ends::<1>(axis, start, end, contact + slack),
-            || separates_at_both_ends::<2>(axis, start, end, contact + slack),
+            || separates_at_both_ends::<1>(axis, start, end, gap),
+            || separates_at_both_ends::<2>(axis, start, end, gap),
         )
     };
-    if separates(plane_normal(kind, start)) || separates(start_gap) {
-        return true;
+    let by_start_axes = tried.map_or_else(
+        || {
+            separates(plane_normal(kind, start))
+                || separates(start_gap)
+                || separates(plane_normal(kind, end))
+        },
+        |proof| proof != AxisProof::None,
+    );
+    by_start_axes || {
+        let (p, q) = closest_points(kind, end);
+        separates(p - q)
     }
-    let (p, q) = closest_points(kind, end);
-    separates(plane_normal(kind, end)) || separates(p - q)
 }
 
 /// Whether `axis` separates the pair (first element of `SPLIT` corners) by more than `gap`
@@ -461,10 +558,7 @@ fn separates_at_both_ends<const SPLIT: usize>(
     end: &[DVec3; 4],
     gap: f64,
 ) -> bool {
-    Gauge::new(axis, gap).is_some_and(|gauge| {
-        let first = gauge.side(spans::<SPLIT>(heights(axis, start)));
-        first != 0 && first == gauge.side(spans::<SPLIT>(heights(axis, end)))
-    })
+    Gauge::new(axis, gap).is_some_and(|gauge| gauge.same_side(end_spans::<SPLIT>(axis, start, end)))
 }
 
 #[cfg(test)]
@@ -607,6 +701,125 @@ mod tests {
             }
         }
         assert!(claimed > 300, "{claimed} pairs proved apart");
+    }
+
+    /// The lowest and highest of `points` along `axis`, folded with `f64::min` and `f64::max`
+    /// (the formula the one-comparison [`span`] replaces).
+    fn plain_extent(axis: DVec3, points: &[DVec3]) -> (f64, f64) {
+        points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(axis.dot(*p)), hi.max(axis.dot(*p)))
+            })
+    }
+
+    /// The side along `axis` by more than `gap` of the first element's points `a` from the
+    /// second's `b` (each element's points listed plainly).
+    fn plain_side(axis: DVec3, gap: f64, a: &[DVec3], b: &[DVec3]) -> i32 {
+        Gauge::new(axis, gap).map_or(0, |gauge| {
+            gauge.side([plain_extent(axis, a), plain_extent(axis, b)])
+        })
+    }
+
+    /// [`axis_proof`] along one axis by the plain formulas: extents over the corners' segment
+    /// ends, then at each end.
+    fn plain_proof(kind: CollisionKind, x: [&[DVec3; 4]; 2], axis: DVec3, gap: f64) -> AxisProof {
+        let split = first_corners(kind);
+        let ends = x.map(|x| plain_side(axis, gap, &x[..split], &x[split..]));
+        let [start, end] = x;
+        let first: Vec<DVec3> = [&start[..split], &end[..split]].concat();
+        let second: Vec<DVec3> = [&start[split..], &end[split..]].concat();
+        if plain_side(axis, gap, &first, &second) != 0 {
+            AxisProof::Hull
+        } else if ends[0] != 0 && ends[0] == ends[1] {
+            AxisProof::Ends
+        } else {
+            AxisProof::None
+        }
+    }
+
+    #[test]
+    fn rewritten_bounds_match_the_plain_formulas() {
+        // Random motions (some with a corner at rest), along the axes the sweep tries and
+        // random ones, with gaps near the separation along each so that decisions go both
+        // ways: the one-comparison extents, the shared heights and the single root give the
+        // decisions and values of the plain formulas, bit for bit.
+        let mut next = uniform_in_unit_cube_coordinates(41);
+        let mut decided = [0; 3];
+        for round in 0..3000 {
+            let start = [(); 4].map(|_| DVec3::new(next(), next(), next()));
+            let mut end: [DVec3; 4] =
+                std::array::from_fn(|k| start[k] + DVec3::new(next(), next(), next()) * 0.5);
+            end[round % 5 % 4] = start[round % 5 % 4];
+            let travel: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
+            for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
+                let split = first_corners(kind);
+                let plain_reach = (0..split)
+                    .flat_map(|a| (split..4).map(move |b| (a, b)))
+                    .fold(0.0, |r: f64, (a, b)| {
+                        r.max((travel[a] - travel[b]).length())
+                    });
+                assert_eq!(
+                    relative_reach(kind, &travel).to_bits(),
+                    plain_reach.to_bits()
+                );
+                let (p, q) = closest_points(kind, &start);
+                let [n0, n1] = plane_normals(kind, &start, &end);
+                let random = DVec3::new(next(), next(), next());
+                for axis in [p - q, n0, n1, random, DVec3::ZERO] {
+                    let reach = plain_proof(kind, [&start, &end], axis, 0.0);
+                    let (a, b) = (&start[..split], &start[split..]);
+                    let ((a_lo, a_hi), (b_lo, b_hi)) =
+                        (plain_extent(axis, a), plain_extent(axis, b));
+                    let apart = (a_lo - b_hi).max(b_lo - a_hi) / axis.length();
+                    let gap = if reach == AxisProof::None {
+                        next().abs()
+                    } else {
+                        apart.abs() * (1.0 + 0.2 * next())
+                    };
+                    let expected = plain_proof(kind, [&start, &end], axis, gap);
+                    decided[expected as usize] += 1;
+                    assert_eq!(
+                        axis_proof(kind, &start, &end, &[axis], gap, 0.0),
+                        expected,
+                        "{round} {kind:?} {axis}"
+                    );
+                    let unit = axis / axis.length();
+                    if unit.is_finite() {
+                        let along = by_split(
+                            kind,
+                            || closing_along::<1>(unit, &start, &travel),
+                            || closing_along::<2>(unit, &start, &travel),
+                        );
+                        let (lo, hi) = (plain_extent(unit, a).0, plain_extent(unit, b).1);
+                        let rises = travel.map(|u| unit.dot(u));
+                        let slowest = rises[..split].iter().fold(f64::INFINITY, |m, &r| m.min(r));
+                        let fastest = rises[split..]
+                            .iter()
+                            .fold(f64::NEG_INFINITY, |m, &r| m.max(r));
+                        assert_eq!(along.start, lo - hi);
+                        assert_eq!(along.closing, fastest - slowest);
+                    }
+                }
+                // The free time after a shared hull test is the one found from scratch.
+                let contact = (p - q).length() * (0.2 + 0.2 * next().abs());
+                let tried = axis_proof(kind, &start, &end, &[p - q, n0, n1], contact, 0.0);
+                if tried != AxisProof::Hull {
+                    let after = contact_free_time_after(
+                        kind,
+                        &start,
+                        &end,
+                        p - q,
+                        Some(tried),
+                        contact,
+                        0.0,
+                    );
+                    let from = contact_free_time_from(kind, &start, &end, p - q, contact, 0.0);
+                    assert_eq!(after.to_bits(), from.to_bits(), "{round} {kind:?}");
+                }
+            }
+        }
+        assert!(decided.iter().all(|&n| n > 500), "{decided:?}");
     }
 
     #[test]
