@@ -391,26 +391,29 @@ impl Gauge {
         usable.then_some(Self { gap_squared })
     }
 
-    /// +1 when the extent `first` (lowest, highest) lies above `second` by more than the
-    /// gap, -1 when below, 0 otherwise.
+    /// Whether the extent `first` (lowest, highest) lies above `second` by more than the
+    /// gap, and whether below. Both hold only for empty extents (all heights NaN), where
+    /// above wins, as it comes first. Without branches: which one holds is unpredictable.
     #[inline]
-    fn side(&self, [(a_lo, a_hi), (b_lo, b_hi)]: [(f64, f64); 2]) -> i32 {
-        let beats = |d: f64| d > 0.0 && d * d > self.gap_squared;
-        if beats(a_lo - b_hi) {
-            1
-        } else if beats(b_lo - a_hi) {
-            -1
-        } else {
-            0
-        }
+    fn beaten(&self, [(a_lo, a_hi), (b_lo, b_hi)]: [(f64, f64); 2]) -> [bool; 2] {
+        let beats = |d: f64| (d > 0.0) & (d * d > self.gap_squared);
+        [beats(a_lo - b_hi), beats(b_lo - a_hi)]
+    }
+
+    /// Whether the extents lie apart by more than the gap, either way.
+    #[inline]
+    fn apart(&self, spans: [(f64, f64); 2]) -> bool {
+        let [above, below] = self.beaten(spans);
+        above | below
     }
 
     /// Whether the elements' spans at the start and at the end (`[start, end]`) lie apart
-    /// by more than the gap, on the same [`side`](Self::side).
+    /// by more than the gap on the same side (above at both, or below and not above at both).
     #[inline]
     fn same_side(&self, [start, end]: [[(f64, f64); 2]; 2]) -> bool {
-        let first = self.side(start);
-        first != 0 && first == self.side(end)
+        let ([start_above, start_below], [end_above, end_below]) =
+            (self.beaten(start), self.beaten(end));
+        (start_above & end_above) | (!start_above & start_below & !end_above & end_below)
     }
 }
 
@@ -475,7 +478,7 @@ fn axis_proof_split<const SPLIT: usize>(
             continue;
         };
         let ends = end_spans::<SPLIT>(axis, start, end);
-        if gauge.side(hull_spans(ends)) != 0 {
+        if gauge.apart(hull_spans(ends)) {
             return AxisProof::Hull;
         }
         if proof == AxisProof::None && gauge.same_side(ends) {
@@ -714,10 +717,18 @@ mod tests {
     }
 
     /// The side along `axis` by more than `gap` of the first element's points `a` from the
-    /// second's `b` (each element's points listed plainly).
+    /// second's `b` (each element's points listed plainly): +1 above, -1 below, 0 neither.
     fn plain_side(axis: DVec3, gap: f64, a: &[DVec3], b: &[DVec3]) -> i32 {
+        let ((a_lo, a_hi), (b_lo, b_hi)) = (plain_extent(axis, a), plain_extent(axis, b));
         Gauge::new(axis, gap).map_or(0, |gauge| {
-            gauge.side([plain_extent(axis, a), plain_extent(axis, b)])
+            let beats = |d: f64| d > 0.0 && d * d > gauge.gap_squared;
+            if beats(a_lo - b_hi) {
+                1
+            } else if beats(b_lo - a_hi) {
+                -1
+            } else {
+                0
+            }
         })
     }
 
