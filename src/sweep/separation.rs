@@ -158,17 +158,18 @@ pub fn provably_apart(
     distance > reach + contact + slack
 }
 
-/// The largest displacement of a corner of one element relative to a corner of the other.
-fn relative_reach(kind: CollisionKind, start: &[DVec3; 4], end: &[DVec3; 4]) -> f64 {
-    let u: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
+/// The largest displacement of a corner of one element relative to a corner of the other,
+/// given each corner's displacement `travel`. The square root of the largest square is the
+/// largest root (the root is correctly rounded, so monotone): one root instead of four.
+fn relative_reach(kind: CollisionKind, travel: &[DVec3; 4]) -> f64 {
     let split = first_corners(kind);
-    let mut reach: f64 = 0.0;
-    for a in &u[..split] {
-        for b in &u[split..] {
-            reach = reach.max((*a - *b).length());
+    let mut reach_squared: f64 = 0.0;
+    for a in &travel[..split] {
+        for b in &travel[split..] {
+            reach_squared = higher(reach_squared, (*a - *b).length_squared());
         }
     }
-    reach
+    reach_squared.sqrt()
 }
 
 /// A time in `[0, 1]` of the linear motion from `start` to `end` before which the pair
@@ -203,19 +204,42 @@ pub fn contact_free_time_from(
     contact: f64,
     slack: f64,
 ) -> f64 {
+    contact_free_time_after(kind, start, end, start_gap, None, contact, slack)
+}
+
+/// [`contact_free_time_from`] for a pair whose start axes (`start_gap` and the plane normals
+/// at both ends, [`plane_normals`]) [`axis_proof`] may have tried at the same `contact` and
+/// `slack`: `tried` is what it found (short of [`AxisProof::Hull`], which needs no time),
+/// and then, of the axis test, only the direction between the closest points at the end is
+/// left to try. `None` tries them all.
+pub fn contact_free_time_after(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    start_gap: DVec3,
+    tried: Option<AxisProof>,
+    contact: f64,
+    slack: f64,
+) -> f64 {
     let margin = start_gap.length() - contact - slack;
     if margin <= 0.0 {
         // No axis separates the elements by more than their distance: nothing to prove.
         return 0.0;
     }
-    let reach = relative_reach(kind, start, end);
+    let travel: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
+    let reach = relative_reach(kind, &travel);
     if reach < margin {
         return f64::INFINITY;
     }
-    let along_gap = closing_along(start_gap / start_gap.length(), kind, start, end);
+    let axis = start_gap / start_gap.length();
+    let along_gap = by_split(
+        kind,
+        || closing_along::<1>(axis, start, &travel),
+        || closing_along::<2>(axis, start, &travel),
+    );
     let free = (margin / reach).max(along_gap.free_time(contact + slack));
     // The axis test costs the closest points at the end: only when the bounds fall short.
-    if free < 1.0 && axis_separated(kind, start, end, start_gap, contact, slack) {
+    if free < 1.0 && separated_at_ends(kind, start, end, start_gap, tried, contact + slack) {
         f64::INFINITY
     } else {
         free
@@ -248,33 +272,22 @@ impl AxisGap {
     }
 }
 
-/// The [`AxisGap`] of the pair along unit `axis` under the motion from `start` to `end`.
-/// Along the direction between the closest points at the start, the gap at the start is the
-/// distance itself (for convex elements that direction separates them), and the closing
-/// rate counts only motion along it, never more than the relative reach: a pair sliding
-/// past is not slowed down.
-fn closing_along(
+/// The [`AxisGap`] of the pair along unit `axis` under the motion from `start` by
+/// `travel` (each corner's displacement). Along the direction between the closest points
+/// at the start, the gap at the start is the distance itself (for convex elements that
+/// direction separates them), and the closing rate counts only motion along it, never more
+/// than the relative reach: a pair sliding past is not slowed down.
+fn closing_along<const SPLIT: usize>(
     axis: DVec3,
-    kind: CollisionKind,
     start: &[DVec3; 4],
-    end: &[DVec3; 4],
+    travel: &[DVec3; 4],
 ) -> AxisGap {
-    let (a, b) = split(kind, start);
-    let split_at = a.len();
-    let rise = |k: usize| axis.dot(end[k] - start[k]);
-    let lowest_first = extent_along(axis, a.iter()).0;
-    let highest_second = extent_along(axis, b.iter()).1;
-    let slowest_first = (0..split_at).map(rise).fold(f64::INFINITY, f64::min);
-    let fastest_second = (split_at..4).map(rise).fold(f64::NEG_INFINITY, f64::max);
+    let [first, second] = spans::<SPLIT>(heights(axis, start));
+    let [rise_first, rise_second] = spans::<SPLIT>(heights(axis, travel));
     AxisGap {
-        start: lowest_first - highest_second,
-        closing: fastest_second - slowest_first,
+        start: first.0 - second.1,
+        closing: rise_second.1 - rise_first.0,
     }
-}
-
-/// The two elements' corners: `(first, second)`.
-fn split(kind: CollisionKind, x: &[DVec3; 4]) -> (&[DVec3], &[DVec3]) {
-    x.split_at(first_corners(kind))
 }
 
 /// How many of a pair's four corners belong to its first element.
@@ -285,43 +298,83 @@ fn first_corners(kind: CollisionKind) -> usize {
     }
 }
 
-/// Which side of the other element along `gauge`'s axis the first lies on, by more than its
-/// gap: +1 above, -1 below, 0 neither.
-fn side_along(gauge: &Gauge, kind: CollisionKind, x: &[DVec3; 4]) -> i32 {
-    let (a, b) = split(kind, x);
-    gauge.side(
-        extent_along(gauge.axis, a.iter()),
-        extent_along(gauge.axis, b.iter()),
-    )
+/// The heights of four points along `axis`: `axis.dot(x[k])`, the same arithmetic.
+#[inline]
+fn heights(axis: DVec3, x: &[DVec3; 4]) -> [f64; 4] {
+    let [a, b, c, d] = x;
+    [axis.dot(*a), axis.dot(*b), axis.dot(*c), axis.dot(*d)]
 }
 
-/// Which side of the other element along `gauge`'s axis the first lies on by more than its
-/// gap, wherever each corner is on its segment from `start` to `end`: +1 above, -1 below, 0
-/// neither. Every point of an element is then a convex combination of its corners' segment
-/// ends, so the extents of those ends bound the element's however its corners stop.
-fn hull_side_along(
-    gauge: &Gauge,
-    kind: CollisionKind,
+/// `lo.min(value)` for a `lo` that is not NaN, by one comparison: a NaN `value` leaves
+/// `lo`, as `f64::min` does (a zero's sign may differ, which no gap tested here sees).
+#[inline]
+fn lower(lo: f64, value: f64) -> f64 {
+    if value < lo { value } else { lo }
+}
+
+/// `hi.max(value)` for a `hi` that is not NaN, as [`lower`] does for the minimum.
+#[inline]
+fn higher(hi: f64, value: f64) -> f64 {
+    if value > hi { value } else { hi }
+}
+
+/// The lowest and highest of `values`, NaN ones ignored (infinite bounds when none is
+/// left), as folding with `f64::min` and `f64::max` gives them.
+#[inline]
+fn span(values: &[f64]) -> (f64, f64) {
+    values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lower(lo, v), higher(hi, v))
+        })
+}
+
+/// The [`span`]s of the first `SPLIT` of four heights (the first element's corners) and of
+/// the rest (the second's).
+#[inline]
+fn spans<const SPLIT: usize>(heights: [f64; 4]) -> [(f64, f64); 2] {
+    [span(&heights[..SPLIT]), span(&heights[SPLIT..])]
+}
+
+/// The elements' [`spans`] along `axis` at `start` and at `end` (spelled out: an array's
+/// `map` is not always inlined).
+#[inline]
+fn end_spans<const SPLIT: usize>(
+    axis: DVec3,
     start: &[DVec3; 4],
     end: &[DVec3; 4],
-) -> i32 {
-    let split = first_corners(kind);
-    // Lowest and highest of each element's segment ends along the axis (fixed size, so the
-    // loop unrolls).
-    let mut extents = [(f64::INFINITY, f64::NEG_INFINITY); 2];
-    for k in 0..4 {
-        let (s, e) = (gauge.axis.dot(start[k]), gauge.axis.dot(end[k]));
-        let side = &mut extents[usize::from(k >= split)];
-        *side = (side.0.min(s.min(e)), side.1.max(s.max(e)));
-    }
-    gauge.side(extents[0], extents[1])
+) -> [[(f64, f64); 2]; 2] {
+    [
+        spans::<SPLIT>(heights(axis, start)),
+        spans::<SPLIT>(heights(axis, end)),
+    ]
 }
 
-/// A fixed direction, not normalised, and the gap to beat along it. Extents along the raw axis
-/// are `|axis|` times the true ones, so a gap `g` is beaten when `d > g |axis|`; compared in
+/// The elements' spans over each corner's segment, from their [`spans`] at its two ends
+/// ([`end_spans`]): every point of an element is a convex combination of its corners'
+/// segment ends, so these bound the element's however its corners stop on their segments.
+#[inline]
+fn hull_spans([[s0, s1], [e0, e1]]: [[(f64, f64); 2]; 2]) -> [(f64, f64); 2] {
+    let join = |(a_lo, a_hi): (f64, f64), (b_lo, b_hi): (f64, f64)| {
+        (lower(a_lo, b_lo), higher(a_hi, b_hi))
+    };
+    [join(s0, e0), join(s1, e1)]
+}
+
+/// `run::<SPLIT>()` with `SPLIT` the number of the first element's corners of `kind`
+/// ([`first_corners`]), so fixed-size loops unroll.
+#[inline]
+fn by_split<R>(kind: CollisionKind, run1: impl FnOnce() -> R, run2: impl FnOnce() -> R) -> R {
+    match kind {
+        CollisionKind::VertexFace => run1(),
+        CollisionKind::EdgeEdge => run2(),
+    }
+}
+
+/// The gap to beat along a fixed direction, not normalised. Extents along the raw axis are
+/// `|axis|` times the true ones, so a gap `g` is beaten when `d > g |axis|`; compared in
 /// squares, that needs no square root nor division.
 struct Gauge {
-    axis: DVec3,
     /// `(g |axis|)^2`.
     gap_squared: f64,
 }
@@ -329,34 +382,39 @@ struct Gauge {
 impl Gauge {
     /// The gauge of `axis` for gap `gap >= 0`; `None` for a zero or non-finite axis, or one so
     /// short that the squared gap underflows (no side can be decided along it).
+    #[inline]
     fn new(axis: DVec3, gap: f64) -> Option<Self> {
         let length_squared = axis.length_squared();
         let gap_squared = gap * gap * length_squared;
         let usable =
             length_squared > 0.0 && length_squared.is_finite() && (gap_squared > 0.0 || gap == 0.0);
-        usable.then_some(Self { axis, gap_squared })
+        usable.then_some(Self { gap_squared })
     }
 
-    /// +1 when the extent `first` (lowest, highest) lies above `second` by more than the
-    /// gap, -1 when below, 0 otherwise.
-    fn side(&self, (a_lo, a_hi): (f64, f64), (b_lo, b_hi): (f64, f64)) -> i32 {
-        let beats = |d: f64| d > 0.0 && d * d > self.gap_squared;
-        if beats(a_lo - b_hi) {
-            1
-        } else if beats(b_lo - a_hi) {
-            -1
-        } else {
-            0
-        }
+    /// Whether the extent `first` (lowest, highest) lies above `second` by more than the
+    /// gap, and whether below. Both hold only for empty extents (all heights NaN), where
+    /// above wins, as it comes first. Without branches: which one holds is unpredictable.
+    #[inline]
+    fn beaten(&self, [(a_lo, a_hi), (b_lo, b_hi)]: [(f64, f64); 2]) -> [bool; 2] {
+        let beats = |d: f64| (d > 0.0) & (d * d > self.gap_squared);
+        [beats(a_lo - b_hi), beats(b_lo - a_hi)]
     }
-}
 
-/// The lowest and highest of `points` along `axis`.
-fn extent_along<'p>(axis: DVec3, points: impl Iterator<Item = &'p DVec3>) -> (f64, f64) {
-    points.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-        let d = axis.dot(*p);
-        (lo.min(d), hi.max(d))
-    })
+    /// Whether the extents lie apart by more than the gap, either way.
+    #[inline]
+    fn apart(&self, spans: [(f64, f64); 2]) -> bool {
+        let [above, below] = self.beaten(spans);
+        above | below
+    }
+
+    /// Whether the elements' spans at the start and at the end (`[start, end]`) lie apart
+    /// by more than the gap on the same side (above at both, or below and not above at both).
+    #[inline]
+    fn same_side(&self, [start, end]: [[(f64, f64); 2]; 2]) -> bool {
+        let ([start_above, start_below], [end_above, end_below]) =
+            (self.beaten(start), self.beaten(end));
+        (start_above & end_above) | (!start_above & start_below & !end_above & end_below)
+    }
 }
 
 /// Whether one of `axes` separates the pair by more than `contact` (Euclidean; `slack`
@@ -371,10 +429,63 @@ pub fn hull_separated(
     contact: f64,
     slack: f64,
 ) -> bool {
-    axes.iter().any(|&axis| {
-        Gauge::new(axis, contact + slack)
-            .is_some_and(|gauge| hull_side_along(&gauge, kind, start, end) != 0)
-    })
+    axis_proof(kind, start, end, axes, contact, slack) == AxisProof::Hull
+}
+
+/// The strongest separation one of a set of axes proves ([`axis_proof`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum AxisProof {
+    /// None of the axes separates the pair at both ends of the motion.
+    None,
+    /// One separates it on the same side at both ends of the linear motion (as
+    /// [`axis_separated`] tests): apart throughout that motion only.
+    Ends,
+    /// One separates it wherever each corner stops on its segment ([`hull_separated`]).
+    /// The extents at either end lie within those over the segments, so this implies
+    /// `Ends`.
+    Hull,
+}
+
+/// [`hull_separated`], telling as well whether the axes separate the pair at both ends
+/// of the motion when they do not along the whole segments: the axis test
+/// ([`axis_separated`]) along the same axes, from the same corner heights.
+pub fn axis_proof(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    axes: &[DVec3],
+    contact: f64,
+    slack: f64,
+) -> AxisProof {
+    by_split(
+        kind,
+        || axis_proof_split::<1>(start, end, axes, contact + slack),
+        || axis_proof_split::<2>(start, end, axes, contact + slack),
+    )
+}
+
+/// [`axis_proof`] with gap `gap` for a pair whose first element has `SPLIT` corners; it
+/// stops at the first axis that proves [`AxisProof::Hull`].
+fn axis_proof_split<const SPLIT: usize>(
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    axes: &[DVec3],
+    gap: f64,
+) -> AxisProof {
+    let mut proof = AxisProof::None;
+    for &axis in axes {
+        let Some(gauge) = Gauge::new(axis, gap) else {
+            continue;
+        };
+        let ends = end_spans::<SPLIT>(axis, start, end);
+        if gauge.apart(hull_spans(ends)) {
+            return AxisProof::Hull;
+        }
+        if proof == AxisProof::None && gauge.same_side(ends) {
+            proof = AxisProof::Ends;
+        }
+    }
+    proof
 }
 
 /// The plane normals of the pair at the start and the end of a motion ([`hull_separated`]'s
@@ -406,17 +517,51 @@ pub fn axis_separated(
     contact: f64,
     slack: f64,
 ) -> bool {
+    separated_at_ends(kind, start, end, start_gap, None, contact + slack)
+}
+
+/// [`axis_separated`] with gap `gap`, given what [`axis_proof`] found along the start axes
+/// (`start_gap` and the plane normals) if it tried them at that gap. The closest points at
+/// the end cost most: their direction comes last.
+fn separated_at_ends(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    start_gap: DVec3,
+    tried: Option<AxisProof>,
+    gap: f64,
+) -> bool {
     let separates = |axis: DVec3| {
-        Gauge::new(axis, contact + slack).is_some_and(|gauge| {
-            let first = side_along(&gauge, kind, start);
-            first != 0 && first == side_along(&gauge, kind, end)
-        })
+        by_split(
+            kind,
+            || separates_at_both_ends::<1>(axis, start, end, gap),
+            || separates_at_both_ends::<2>(axis, start, end, gap),
+        )
     };
-    if separates(plane_normal(kind, start)) || separates(start_gap) {
-        return true;
+    let by_start_axes = tried.map_or_else(
+        || {
+            separates(plane_normal(kind, start))
+                || separates(start_gap)
+                || separates(plane_normal(kind, end))
+        },
+        |proof| proof != AxisProof::None,
+    );
+    by_start_axes || {
+        let (p, q) = closest_points(kind, end);
+        separates(p - q)
     }
-    let (p, q) = closest_points(kind, end);
-    separates(plane_normal(kind, end)) || separates(p - q)
+}
+
+/// Whether `axis` separates the pair (first element of `SPLIT` corners) by more than `gap`
+/// on the same side at `start` and at `end`.
+#[inline]
+fn separates_at_both_ends<const SPLIT: usize>(
+    axis: DVec3,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    gap: f64,
+) -> bool {
+    Gauge::new(axis, gap).is_some_and(|gauge| gauge.same_side(end_spans::<SPLIT>(axis, start, end)))
 }
 
 #[cfg(test)]
@@ -559,6 +704,133 @@ mod tests {
             }
         }
         assert!(claimed > 300, "{claimed} pairs proved apart");
+    }
+
+    /// The lowest and highest of `points` along `axis`, folded with `f64::min` and `f64::max`
+    /// (the formula the one-comparison [`span`] replaces).
+    fn plain_extent(axis: DVec3, points: &[DVec3]) -> (f64, f64) {
+        points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(axis.dot(*p)), hi.max(axis.dot(*p)))
+            })
+    }
+
+    /// The side along `axis` by more than `gap` of the first element's points `a` from the
+    /// second's `b` (each element's points listed plainly): +1 above, -1 below, 0 neither.
+    fn plain_side(axis: DVec3, gap: f64, a: &[DVec3], b: &[DVec3]) -> i32 {
+        let ((a_lo, a_hi), (b_lo, b_hi)) = (plain_extent(axis, a), plain_extent(axis, b));
+        Gauge::new(axis, gap).map_or(0, |gauge| {
+            let beats = |d: f64| d > 0.0 && d * d > gauge.gap_squared;
+            if beats(a_lo - b_hi) {
+                1
+            } else if beats(b_lo - a_hi) {
+                -1
+            } else {
+                0
+            }
+        })
+    }
+
+    /// [`axis_proof`] along one axis by the plain formulas: extents over the corners' segment
+    /// ends, then at each end.
+    fn plain_proof(kind: CollisionKind, x: [&[DVec3; 4]; 2], axis: DVec3, gap: f64) -> AxisProof {
+        let split = first_corners(kind);
+        let ends = x.map(|x| plain_side(axis, gap, &x[..split], &x[split..]));
+        let [start, end] = x;
+        let first: Vec<DVec3> = [&start[..split], &end[..split]].concat();
+        let second: Vec<DVec3> = [&start[split..], &end[split..]].concat();
+        if plain_side(axis, gap, &first, &second) != 0 {
+            AxisProof::Hull
+        } else if ends[0] != 0 && ends[0] == ends[1] {
+            AxisProof::Ends
+        } else {
+            AxisProof::None
+        }
+    }
+
+    #[test]
+    fn rewritten_bounds_match_the_plain_formulas() {
+        // Random motions (some with a corner at rest), along the axes the sweep tries and
+        // random ones, with gaps near the separation along each so that decisions go both
+        // ways: the one-comparison extents, the shared heights and the single root give the
+        // decisions and values of the plain formulas, bit for bit.
+        let mut next = uniform_in_unit_cube_coordinates(41);
+        let mut decided = [0; 3];
+        for round in 0..3000 {
+            let start = [(); 4].map(|_| DVec3::new(next(), next(), next()));
+            let mut end: [DVec3; 4] =
+                std::array::from_fn(|k| start[k] + DVec3::new(next(), next(), next()) * 0.5);
+            end[round % 5 % 4] = start[round % 5 % 4];
+            let travel: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
+            for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
+                let split = first_corners(kind);
+                let plain_reach = (0..split)
+                    .flat_map(|a| (split..4).map(move |b| (a, b)))
+                    .fold(0.0, |r: f64, (a, b)| {
+                        r.max((travel[a] - travel[b]).length())
+                    });
+                assert_eq!(
+                    relative_reach(kind, &travel).to_bits(),
+                    plain_reach.to_bits()
+                );
+                let (p, q) = closest_points(kind, &start);
+                let [n0, n1] = plane_normals(kind, &start, &end);
+                let random = DVec3::new(next(), next(), next());
+                for axis in [p - q, n0, n1, random, DVec3::ZERO] {
+                    let reach = plain_proof(kind, [&start, &end], axis, 0.0);
+                    let (a, b) = (&start[..split], &start[split..]);
+                    let ((a_lo, a_hi), (b_lo, b_hi)) =
+                        (plain_extent(axis, a), plain_extent(axis, b));
+                    let apart = (a_lo - b_hi).max(b_lo - a_hi) / axis.length();
+                    let gap = if reach == AxisProof::None {
+                        next().abs()
+                    } else {
+                        apart.abs() * (1.0 + 0.2 * next())
+                    };
+                    let expected = plain_proof(kind, [&start, &end], axis, gap);
+                    decided[expected as usize] += 1;
+                    assert_eq!(
+                        axis_proof(kind, &start, &end, &[axis], gap, 0.0),
+                        expected,
+                        "{round} {kind:?} {axis}"
+                    );
+                    let unit = axis / axis.length();
+                    if unit.is_finite() {
+                        let along = by_split(
+                            kind,
+                            || closing_along::<1>(unit, &start, &travel),
+                            || closing_along::<2>(unit, &start, &travel),
+                        );
+                        let (lo, hi) = (plain_extent(unit, a).0, plain_extent(unit, b).1);
+                        let rises = travel.map(|u| unit.dot(u));
+                        let slowest = rises[..split].iter().fold(f64::INFINITY, |m, &r| m.min(r));
+                        let fastest = rises[split..]
+                            .iter()
+                            .fold(f64::NEG_INFINITY, |m, &r| m.max(r));
+                        assert_eq!(along.start, lo - hi);
+                        assert_eq!(along.closing, fastest - slowest);
+                    }
+                }
+                // The free time after a shared hull test is the one found from scratch.
+                let contact = (p - q).length() * (0.2 + 0.2 * next().abs());
+                let tried = axis_proof(kind, &start, &end, &[p - q, n0, n1], contact, 0.0);
+                if tried != AxisProof::Hull {
+                    let after = contact_free_time_after(
+                        kind,
+                        &start,
+                        &end,
+                        p - q,
+                        Some(tried),
+                        contact,
+                        0.0,
+                    );
+                    let from = contact_free_time_from(kind, &start, &end, p - q, contact, 0.0);
+                    assert_eq!(after.to_bits(), from.to_bits(), "{round} {kind:?}");
+                }
+            }
+        }
+        assert!(decided.iter().all(|&n| n > 500), "{decided:?}");
     }
 
     #[test]
