@@ -54,6 +54,8 @@ dm_expect_failure(refuse_missing_file "cannot open file" parity ${DM_BAD}/does_n
 dm_expect_failure(refuse_garbage "not a PLY file" parity ${DM_BAD}/garbage.ply)
 dm_expect_failure(refuse_unknown_ply_header "malformed PLY header" parity ${DM_BAD}/unknown_header_line.ply)
 dm_expect_failure(refuse_truncated "does not have" parity ${DM_BAD}/truncated.off)
+dm_expect_failure(refuse_missing_face "does not have" parity ${DM_BAD}/missing_face.off)
+dm_expect_failure(refuse_face_index_out_of_range "does not have" parity ${DM_BAD}/face_index_out_of_range.off)
 dm_expect_failure(refuse_empty_off "empty mesh" parity ${DM_BAD}/empty.off)
 dm_expect_failure(refuse_points_only "empty mesh" parity ${DM_BAD}/points_only.obj)
 dm_expect_failure(refuse_unknown_extension "cannot read this file" parity ${DM_BAD}/mesh.xyz)

@@ -72,6 +72,70 @@ void check_ply_header(const std::string& path) {
     throw std::runtime_error(path + ": not a PLY file (no 'ply' ... 'end_header' header)");
 }
 
+/// The lines of a text file that are neither blank nor '#' comments, trailing '\r' removed.
+std::vector<std::string> content_lines(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::vector<std::string> lines;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        const auto first = line.find_first_not_of(" \t");
+        if (first != std::string::npos && line[first] != '#') lines.push_back(line);
+    }
+    return lines;
+}
+
+/// Throws unless an ASCII OFF file holds every vertex and face its header promises, each face
+/// naming only vertices the file has. OpenMesh 9's OFF reader does not stop at the end of the
+/// file: it keeps "reading" vertices and faces from a failed stream into uninitialised
+/// variables, so a truncated file loads as garbage or not at all, differently from run to run.
+/// Binary OFF is left to OpenMesh.
+void check_off_counts(const std::string& path) {
+    const std::vector<std::string> lines = content_lines(path);
+    if (lines.empty()) return;  // OpenMesh reports it as empty
+    std::istringstream header(lines[0]);
+    std::string keyword;
+    header >> keyword;
+    if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0) return;
+    // "nOFF" puts a dimension line before the counts; rare enough to leave to OpenMesh.
+    if (keyword.find('n') != std::string::npos) return;
+    const std::string after_keyword = lines[0].substr(lines[0].find(keyword) + keyword.size());
+    std::string word;
+    if (std::istringstream(after_keyword) >> word && word == "BINARY") return;
+    // The counts follow the keyword on its own line or on the next one.
+    std::size_t next = 1;
+    std::string count_text = after_keyword;
+    if (word.empty()) count_text = lines.size() > next ? lines[next++] : "";
+    std::istringstream counts(count_text);
+    long long vertex_count = -1, face_count = -1;
+    if (!(counts >> vertex_count >> face_count) || vertex_count < 0 || face_count < 0)
+        throw std::runtime_error(path + ": malformed OFF header (no vertex and face counts)");
+    const auto missing = [&](const std::string& what) {
+        return std::runtime_error(path + ": truncated OFF file: the header promises " +
+                                  std::to_string(vertex_count) + " vertices and " +
+                                  std::to_string(face_count) + " faces, and the file does not have " +
+                                  what);
+    };
+    const std::size_t vertex_lines = lines.size() - next;
+    if (vertex_lines < static_cast<std::size_t>(vertex_count))
+        throw missing("them (" + std::to_string(vertex_lines) + " vertex lines)");
+    for (long long f = 0; f < face_count; ++f) {
+        const std::size_t at = next + static_cast<std::size_t>(vertex_count + f);
+        if (at >= lines.size())
+            throw missing("them (" + std::to_string(f) + " face lines)");
+        std::istringstream face(lines[at]);
+        long long corners = -1;
+        face >> corners;
+        for (long long c = 0; c < corners; ++c) {
+            long long index = -1;
+            if (!(face >> index) || index < 0 || index >= vertex_count)
+                throw missing("the vertices face " + std::to_string(f) + " names ('" +
+                              lines[at].substr(0, 60) + "')");
+        }
+        if (corners < 0) throw missing("face " + std::to_string(f) + "'s corner count");
+    }
+}
+
 /// The text of an OFF file without '#' comment lines (OpenMesh 9's OFF reader returns an
 /// empty mesh, and reports success, when a comment line follows the header).
 std::string off_without_comments(const std::string& path) {
@@ -150,6 +214,7 @@ std::size_t LoadedMesh::face_count(FaceFate fate) const {
 LoadedMesh load_mesh(const std::string& path) {
     if (!std::ifstream(path)) throw std::runtime_error(path + ": cannot open file");
     if (extension_of(path) == ".ply") check_ply_header(path);
+    if (extension_of(path) == ".off") check_off_counts(path);
     LoadedMesh loaded;
     if (!read_into(loaded, path, ""))
         throw std::runtime_error(path + ": OpenMesh cannot read this file (or a face refers to"
