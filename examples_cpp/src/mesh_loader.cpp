@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 namespace dmom {
 namespace {
@@ -89,19 +91,19 @@ std::vector<std::string> content_lines(const std::string& path) {
 /// naming only vertices the file has. OpenMesh 9's OFF reader does not stop at the end of the
 /// file: it keeps "reading" vertices and faces from a failed stream into uninitialised
 /// variables, so a truncated file loads as garbage or not at all, differently from run to run.
-/// Binary OFF is left to OpenMesh.
-void check_off_counts(const std::string& path) {
+/// Returns false for the files it leaves to OpenMesh: binary OFF, "nOFF", no OFF keyword.
+bool check_off_counts(const std::string& path) {
     const std::vector<std::string> lines = content_lines(path);
-    if (lines.empty()) return;  // OpenMesh reports it as empty
+    if (lines.empty()) return false;  // OpenMesh reports it as empty
     std::istringstream header(lines[0]);
     std::string keyword;
     header >> keyword;
-    if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0) return;
+    if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0) return false;
     // "nOFF" puts a dimension line before the counts; rare enough to leave to OpenMesh.
-    if (keyword.find('n') != std::string::npos) return;
+    if (keyword.find('n') != std::string::npos) return false;
     const std::string after_keyword = lines[0].substr(lines[0].find(keyword) + keyword.size());
     std::string word;
-    if (std::istringstream(after_keyword) >> word && word == "BINARY") return;
+    if (std::istringstream(after_keyword) >> word && word == "BINARY") return false;
     // The counts follow the keyword on its own line or on the next one.
     std::size_t next = 1;
     std::string count_text = after_keyword;
@@ -134,20 +136,24 @@ void check_off_counts(const std::string& path) {
         }
         if (corners < 0) throw missing("face " + std::to_string(f) + "'s corner count");
     }
+    return true;
 }
 
-/// The text of an OFF file without '#' comment lines (OpenMesh 9's OFF reader returns an
-/// empty mesh, and reports success, when a comment line follows the header).
-std::string off_without_comments(const std::string& path) {
+/// The text of an OFF file without its '#' comment lines, and whether it had any. OpenMesh
+/// 9's OFF reader takes a comment line after the header for the counts: it then reserves
+/// and reads with uninitialised counts (on most runs an empty mesh, reported as success).
+std::pair<std::string, bool> off_without_comments(const std::string& path) {
     std::ifstream in(path);
     std::ostringstream out;
     std::string line;
+    bool had_comments = false;
     while (std::getline(in, line)) {
         const auto first = line.find_first_not_of(" \t\r");
-        if (first != std::string::npos && line[first] == '#') continue;
-        out << line << '\n';
+        const bool comment = first != std::string::npos && line[first] == '#';
+        had_comments |= comment;
+        if (!comment) out << line << '\n';
     }
-    return out.str();
+    return {out.str(), had_comments};
 }
 
 /// Number of face ("f") statements in an OBJ file.
@@ -214,15 +220,16 @@ std::size_t LoadedMesh::face_count(FaceFate fate) const {
 LoadedMesh load_mesh(const std::string& path) {
     if (!std::ifstream(path)) throw std::runtime_error(path + ": cannot open file");
     if (extension_of(path) == ".ply") check_ply_header(path);
-    if (extension_of(path) == ".off") check_off_counts(path);
     LoadedMesh loaded;
-    if (!read_into(loaded, path, ""))
+    // An ASCII OFF is checked against its header and, if it has comment lines, read from
+    // memory without them: OpenMesh 9's OFF reader would read uninitialised counts or
+    // indices on a truncated file or a comment after the header.
+    std::string text;
+    if (extension_of(path) == ".off" && check_off_counts(path))
+        std::tie(text, loaded.off_comments_stripped) = off_without_comments(path);
+    if (!read_into(loaded, path, loaded.off_comments_stripped ? text : ""))
         throw std::runtime_error(path + ": OpenMesh cannot read this file (or a face refers to"
                                         " a vertex the file does not have)");
-    if (loaded.mesh.n_vertices() == 0 && extension_of(path) == ".off") {
-        read_into(loaded, path, off_without_comments(path));
-        loaded.off_comments_stripped = true;
-    }
     if (loaded.mesh.n_vertices() == 0)
         throw std::runtime_error(path + ": empty mesh (OpenMesh read no vertices)");
     if (loaded.faces.empty())

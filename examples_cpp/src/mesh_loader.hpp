@@ -39,7 +39,7 @@ struct LoadedMesh {
     std::vector<std::uint32_t> file_vertex;   ///< OpenMesh vertex -> file vertex it copies
     std::vector<std::uint32_t> om_vertex;     ///< file vertex -> its OpenMesh vertex
     std::vector<FileFace> faces;              ///< every face the reader produced, in order
-    bool off_comments_stripped = false;       ///< needed the OFF comment work-around
+    bool off_comments_stripped = false;       ///< OFF read without its comment lines
     std::size_t skipped_face_count = 0;       ///< OBJ face lines the reader never passed on
 
     /// Number of vertices in the file (OpenMesh's own copies excluded).

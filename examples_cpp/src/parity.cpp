@@ -214,8 +214,8 @@ void print_import_notes(std::ostream& out, const LoadedMesh& loaded) {
             << loaded.skipped_face_count << " face line(s) left with fewer than 3; neither"
             << " OpenMesh nor the library receives them\n";
     if (loaded.off_comments_stripped)
-        out << "note: OpenMesh's OFF reader returned an empty mesh (a '#' comment after the"
-            << " header); read again with the comment lines removed\n";
+        out << "note: the OFF file has '#' comment lines, which OpenMesh 9's OFF reader takes"
+            << " for the counts after the header; read with the comment lines removed\n";
 }
 
 }  // namespace
