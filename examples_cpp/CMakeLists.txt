@@ -61,6 +61,28 @@ dm_expect_failure(refuse_points_only "empty mesh" parity ${DM_BAD}/points_only.o
 dm_expect_failure(refuse_unknown_extension "cannot read this file" parity ${DM_BAD}/mesh.xyz)
 dm_expect_failure(refuse_bad_arguments "usage" parity)
 
+# --- the corpus again under valgrind: a reader that uses uninitialised memory makes a test pass
+# or fail by chance (OpenMesh 9's OFF reader did, on a truncated file and on a comment line
+# after the header) ------------------------------------------------------------------------------
+find_program(DM_VALGRIND valgrind)
+if(DM_VALGRIND)
+  set(DM_MEMCHECK ${DM_VALGRIND} --error-exitcode=99 -q)
+  foreach(mesh ${DM_CORPUS})
+    get_filename_component(name ${mesh} NAME)
+    add_test(NAME memcheck_parity_${name}
+      COMMAND ${DM_MEMCHECK} $<TARGET_FILE:deltamush_openmesh> parity ${mesh})
+  endforeach()
+  file(GLOB DM_BAD_FILES CONFIGURE_DEPENDS ${DM_BAD}/*)
+  foreach(mesh ${DM_BAD_FILES})
+    get_filename_component(name ${mesh} NAME)
+    add_test(NAME memcheck_refuse_${name} COMMAND ${CMAKE_COMMAND}
+      "-DCMD=${DM_MEMCHECK};$<TARGET_FILE:deltamush_openmesh>;parity;${mesh}" -DEXIT_CODE=2
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/expect_failure.cmake)
+  endforeach()
+else()
+  message(WARNING "valgrind missing: the corpus is not read under memcheck")
+endif()
+
 # --- the shared characters, exported to OBJ/PLY at build time --------------------------------
 set(DM_ASSETS "${DM_CRATE_DIR}/../shared/data/assets" CACHE PATH "Shared character assets")
 find_package(Python3 COMPONENTS Interpreter)

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Installs what the tests need on a fresh Debian machine, skipping what is already there:
-# cmake, a C/C++ compiler, OpenMesh (examples_cpp), cbindgen 0.29.4 (header drift test) and a
+# cmake, a C/C++ compiler, OpenMesh and valgrind (examples_cpp), cbindgen 0.29.4 (header drift test) and a
 # Python virtual environment with usd-core and pytest (usd/). Idempotent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 missing=()
-for pkg in cmake g++ pkg-config libopenmesh-dev python3-venv; do
+for pkg in cmake g++ pkg-config libopenmesh-dev python3-venv valgrind; do
   dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
 done
 if [ ${#missing[@]} -gt 0 ]; then
