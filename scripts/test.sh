@@ -23,7 +23,9 @@ step "cargo doc -D warnings (intra-doc links resolve)"
 RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps --lib
 
 step "Rust tests"
-cargo test --locked
+# The property tests draw their cases from a fixed seed, so a run is reproducible and a
+# failure is not left to chance; PROPTEST_RNG_SEED=<another number> explores other cases.
+PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-20261218}" cargo test --locked
 
 step "C API tests (release)"
 cmake -S capi_tests -B build/capi_tests -DCMAKE_BUILD_TYPE=Release -DDM_CARGO_TARGET_DIR="$root/target" >/dev/null
