@@ -35,6 +35,16 @@ target_compile_options(test_expected_topology PRIVATE ${DM_CXX_WARNINGS})
 target_link_libraries(test_expected_topology PRIVATE dm_openmesh_reference)
 add_test(NAME expected_topology COMMAND test_expected_topology)
 
+# Every corpus test runs twice, the second time under valgrind when it is installed: a reader
+# that uses uninitialised memory makes a test pass or fail by chance (OpenMesh 9's OFF reader
+# did, on a truncated file and on a comment line after the header).
+find_program(DM_VALGRIND valgrind)
+if(DM_VALGRIND)
+  set(DM_MEMCHECK ${DM_VALGRIND} --error-exitcode=99 -q)
+else()
+  message(WARNING "valgrind missing: the corpus is not read under memcheck")
+endif()
+
 # --- parity over the hand-written corpus ------------------------------------------------------
 file(GLOB DM_CORPUS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/corpus/*.obj ${CMAKE_CURRENT_SOURCE_DIR}/corpus/*.off
@@ -42,12 +52,22 @@ file(GLOB DM_CORPUS CONFIGURE_DEPENDS
 foreach(mesh ${DM_CORPUS})
   get_filename_component(name ${mesh} NAME)
   add_test(NAME parity_${name} COMMAND deltamush_openmesh parity ${mesh})
+  if(DM_VALGRIND)
+    add_test(NAME memcheck_parity_${name}
+      COMMAND ${DM_MEMCHECK} $<TARGET_FILE:deltamush_openmesh> parity ${mesh})
+  endif()
 endforeach()
 
 # --- files that must be refused (exit code 2 and a message naming the problem) ----------------
 function(dm_expect_failure name regex)
+  set(script ${CMAKE_CURRENT_SOURCE_DIR}/tools/expect_failure.cmake)
   add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deltamush_openmesh>;${ARGN}"
-    -DEXIT_CODE=2 "-DREGEX=${regex}" -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/expect_failure.cmake)
+    -DEXIT_CODE=2 "-DREGEX=${regex}" -P ${script})
+  if(DM_VALGRIND)
+    add_test(NAME memcheck_${name} COMMAND ${CMAKE_COMMAND}
+      "-DCMD=${DM_MEMCHECK};$<TARGET_FILE:deltamush_openmesh>;${ARGN}"
+      -DEXIT_CODE=2 "-DREGEX=${regex}" -P ${script})
+  endif()
 endfunction()
 set(DM_BAD ${CMAKE_CURRENT_SOURCE_DIR}/corpus/bad)
 dm_expect_failure(refuse_missing_file "cannot open file" parity ${DM_BAD}/does_not_exist.obj)
@@ -60,28 +80,6 @@ dm_expect_failure(refuse_empty_off "empty mesh" parity ${DM_BAD}/empty.off)
 dm_expect_failure(refuse_points_only "empty mesh" parity ${DM_BAD}/points_only.obj)
 dm_expect_failure(refuse_unknown_extension "cannot read this file" parity ${DM_BAD}/mesh.xyz)
 dm_expect_failure(refuse_bad_arguments "usage" parity)
-
-# --- the corpus again under valgrind: a reader that uses uninitialised memory makes a test pass
-# or fail by chance (OpenMesh 9's OFF reader did, on a truncated file and on a comment line
-# after the header) ------------------------------------------------------------------------------
-find_program(DM_VALGRIND valgrind)
-if(DM_VALGRIND)
-  set(DM_MEMCHECK ${DM_VALGRIND} --error-exitcode=99 -q)
-  foreach(mesh ${DM_CORPUS})
-    get_filename_component(name ${mesh} NAME)
-    add_test(NAME memcheck_parity_${name}
-      COMMAND ${DM_MEMCHECK} $<TARGET_FILE:deltamush_openmesh> parity ${mesh})
-  endforeach()
-  file(GLOB DM_BAD_FILES CONFIGURE_DEPENDS ${DM_BAD}/*)
-  foreach(mesh ${DM_BAD_FILES})
-    get_filename_component(name ${mesh} NAME)
-    add_test(NAME memcheck_refuse_${name} COMMAND ${CMAKE_COMMAND}
-      "-DCMD=${DM_MEMCHECK};$<TARGET_FILE:deltamush_openmesh>;parity;${mesh}" -DEXIT_CODE=2
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/expect_failure.cmake)
-  endforeach()
-else()
-  message(WARNING "valgrind missing: the corpus is not read under memcheck")
-endif()
 
 # --- the shared characters, exported to OBJ/PLY at build time --------------------------------
 set(DM_ASSETS "${DM_CRATE_DIR}/../shared/data/assets" CACHE PATH "Shared character assets")

@@ -7,8 +7,6 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <tuple>
-#include <utility>
 
 namespace dmom {
 namespace {
@@ -74,40 +72,49 @@ void check_ply_header(const std::string& path) {
     throw std::runtime_error(path + ": not a PLY file (no 'ply' ... 'end_header' header)");
 }
 
-/// The lines of a text file that are neither blank nor '#' comments, trailing '\r' removed.
-std::vector<std::string> content_lines(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
+/// A text file's lines that are neither blank nor '#' comments (trailing '\r' removed), and
+/// whether it had comment lines.
+struct ContentLines {
     std::vector<std::string> lines;
+    bool had_comments = false;
+};
+
+ContentLines content_lines(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    ContentLines content;
     std::string line;
     while (std::getline(in, line)) {
         if (!line.empty() && line.back() == '\r') line.pop_back();
         const auto first = line.find_first_not_of(" \t");
-        if (first != std::string::npos && line[first] != '#') lines.push_back(line);
+        if (first == std::string::npos) continue;
+        if (line[first] == '#')
+            content.had_comments = true;
+        else
+            content.lines.push_back(line);
     }
-    return lines;
+    return content;
 }
 
-/// Throws unless an ASCII OFF file holds every vertex and face its header promises, each face
-/// naming only vertices the file has. OpenMesh 9's OFF reader does not stop at the end of the
-/// file: it keeps "reading" vertices and faces from a failed stream into uninitialised
-/// variables, so a truncated file loads as garbage or not at all, differently from run to run.
-/// Returns false for the files it leaves to OpenMesh: binary OFF, "nOFF", no OFF keyword.
-bool check_off_counts(const std::string& path) {
-    const std::vector<std::string> lines = content_lines(path);
+/// Throws unless the content `lines` of an ASCII OFF file hold every vertex and face its
+/// header promises, each face naming only vertices the file has. OpenMesh 9's OFF reader does
+/// not stop at the end of the file: it keeps "reading" vertices and faces from a failed stream
+/// into uninitialised variables, so a truncated file loads as garbage or not at all,
+/// differently from run to run. Returns false for the files it leaves to OpenMesh: binary
+/// OFF, "nOFF", no OFF keyword.
+bool check_off_counts(const std::string& path, const std::vector<std::string>& lines) {
     if (lines.empty()) return false;  // OpenMesh reports it as empty
     std::istringstream header(lines[0]);
-    std::string keyword;
+    std::string keyword, after_keyword, word;
     header >> keyword;
+    std::getline(header, after_keyword);
     if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0) return false;
     // "nOFF" puts a dimension line before the counts; rare enough to leave to OpenMesh.
     if (keyword.find('n') != std::string::npos) return false;
-    const std::string after_keyword = lines[0].substr(lines[0].find(keyword) + keyword.size());
-    std::string word;
     if (std::istringstream(after_keyword) >> word && word == "BINARY") return false;
     // The counts follow the keyword on its own line or on the next one.
     std::size_t next = 1;
-    std::string count_text = after_keyword;
-    if (word.empty()) count_text = lines.size() > next ? lines[next++] : "";
+    const std::string count_text =
+        !word.empty() ? after_keyword : (lines.size() > next ? lines[next++] : "");
     std::istringstream counts(count_text);
     long long vertex_count = -1, face_count = -1;
     if (!(counts >> vertex_count >> face_count) || vertex_count < 0 || face_count < 0)
@@ -128,32 +135,22 @@ bool check_off_counts(const std::string& path) {
         std::istringstream face(lines[at]);
         long long corners = -1;
         face >> corners;
+        if (corners < 0) throw missing("face " + std::to_string(f) + "'s corner count");
         for (long long c = 0; c < corners; ++c) {
             long long index = -1;
             if (!(face >> index) || index < 0 || index >= vertex_count)
                 throw missing("the vertices face " + std::to_string(f) + " names ('" +
                               lines[at].substr(0, 60) + "')");
         }
-        if (corners < 0) throw missing("face " + std::to_string(f) + "'s corner count");
     }
     return true;
 }
 
-/// The text of an OFF file without its '#' comment lines, and whether it had any. OpenMesh
-/// 9's OFF reader takes a comment line after the header for the counts: it then reserves
-/// and reads with uninitialised counts (on most runs an empty mesh, reported as success).
-std::pair<std::string, bool> off_without_comments(const std::string& path) {
-    std::ifstream in(path);
-    std::ostringstream out;
-    std::string line;
-    bool had_comments = false;
-    while (std::getline(in, line)) {
-        const auto first = line.find_first_not_of(" \t\r");
-        const bool comment = first != std::string::npos && line[first] == '#';
-        had_comments |= comment;
-        if (!comment) out << line << '\n';
-    }
-    return {out.str(), had_comments};
+/// `lines` as one text, a line each.
+std::string joined(const std::vector<std::string>& lines) {
+    std::string text;
+    for (const auto& line : lines) text += line + '\n';
+    return text;
 }
 
 /// Number of face ("f") statements in an OBJ file.
@@ -222,12 +219,17 @@ LoadedMesh load_mesh(const std::string& path) {
     if (extension_of(path) == ".ply") check_ply_header(path);
     LoadedMesh loaded;
     // An ASCII OFF is checked against its header and, if it has comment lines, read from
-    // memory without them: OpenMesh 9's OFF reader would read uninitialised counts or
-    // indices on a truncated file or a comment after the header.
+    // memory without them: OpenMesh 9's OFF reader takes a comment after the header for the
+    // counts and goes on with uninitialised ones.
     std::string text;
-    if (extension_of(path) == ".off" && check_off_counts(path))
-        std::tie(text, loaded.off_comments_stripped) = off_without_comments(path);
-    if (!read_into(loaded, path, loaded.off_comments_stripped ? text : ""))
+    if (extension_of(path) == ".off") {
+        const ContentLines content = content_lines(path);
+        if (check_off_counts(path, content.lines) && content.had_comments) {
+            text = joined(content.lines);
+            loaded.off_comments_stripped = true;
+        }
+    }
+    if (!read_into(loaded, path, text))
         throw std::runtime_error(path + ": OpenMesh cannot read this file (or a face refers to"
                                         " a vertex the file does not have)");
     if (loaded.mesh.n_vertices() == 0)
