@@ -4,12 +4,16 @@
 //! markdown table of medians over `DM_BENCH_RUNS` runs (default 3).
 //!
 //! `cargo bench --bench sweep_frames` (`DM_BENCH_FILE=... DM_BENCH_TIMES=9,7` to change;
-//! `DM_BENCH_TOLERANCE`, `DM_BENCH_MAX_ITER` override the CCD settings, `DM_BENCH_STATS=1`
+//! `DM_BENCH_TOLERANCE`, `DM_BENCH_MAX_ITER`, `DM_BENCH_MIN_SEPARATION` override the CCD
+//! settings and `DM_BENCH_SCALE_SMOOTHING`, `DM_BENCH_TANGENTIAL_SMOOTHING` the quality
+//! passes' iterations (0 turns a pass off), `DM_BENCH_STATS=1`
 //! prints the main sweep's counts and a digest of the resolved positions and delta scales (to
 //! check that a change leaves every result bit for bit as it was), `DM_BENCH_THREADS=1` picks the thread counts,
 //! `DM_BENCH_CPU=1` prints each resolution's CPU time on the calling thread: on one thread,
 //! a figure that other processes on a shared machine disturb far less than wall time).
-//! Not criterion: one frame takes far longer than criterion's minimum sample count allows.
+//! The first line after the file name says how much a second thread could give right now (a
+//! compute-bound kernel's speed-up; the machine is shared). Not criterion: one frame takes
+//! far longer than criterion's minimum sample count allows.
 
 mod bench_env;
 #[path = "../tests/character_rig/mod.rs"]
@@ -91,6 +95,10 @@ fn main() {
     let runs: usize = bench_env::number("DM_BENCH_RUNS", 3);
     println!("{file}, medians of {runs} runs, milliseconds");
     println!(
+        "machine check: a compute-bound kernel ran {:.2}x faster on 2 threads than on 1 just now (2 = both cores free)",
+        bench_env::two_thread_speedup()
+    );
+    println!(
         "| t | threads | skinning | smoothing | checks | broad | narrow | events | quality | resolve total | whole evaluation | events | focus vertices | widened |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
@@ -109,6 +117,15 @@ fn main() {
         }
         if let Some(n) = bench_env::optional("DM_BENCH_MAX_ITER") {
             settings.collisions.ccd_max_iterations = n;
+        }
+        if let Some(n) = bench_env::optional("DM_BENCH_SCALE_SMOOTHING") {
+            settings.collisions.scale_smoothing_iterations = n;
+        }
+        if let Some(n) = bench_env::optional("DM_BENCH_TANGENTIAL_SMOOTHING") {
+            settings.collisions.tangential_smoothing_iterations = n;
+        }
+        if let Some(s) = bench_env::optional("DM_BENCH_MIN_SEPARATION") {
+            settings.collisions.min_separation = s;
         }
         let mut rig = character_rig::rig(&file, &settings);
         let mut resolver =

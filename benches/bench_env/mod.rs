@@ -40,3 +40,40 @@ where
         })
         .collect()
 }
+
+/// How much faster a compute-bound kernel (no memory traffic, no shared state) runs on two
+/// threads than on one, right now: the median of three alternating timings each. On a shared
+/// machine the second core is not always free, and no two-thread figure measured in the
+/// same run can beat this ratio; 2 means both cores were free.
+pub fn two_thread_speedup() -> f64 {
+    let kernel = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        let clock = std::time::Instant::now();
+        let sum: f64 = pool.install(|| {
+            use rayon::prelude::*;
+            (0..512u64)
+                .into_par_iter()
+                .map(|task| {
+                    (0..20_000u64)
+                        .map(|i| ((task * 20_000 + i) as f64).sqrt().sin())
+                        .sum::<f64>()
+                })
+                .sum()
+        });
+        std::hint::black_box(sum);
+        clock.elapsed().as_secs_f64()
+    };
+    let (mut one, mut two) = (Vec::new(), Vec::new());
+    for _ in 0..3 {
+        one.push(kernel(1));
+        two.push(kernel(2));
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    median(one) / median(two)
+}
