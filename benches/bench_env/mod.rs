@@ -43,8 +43,9 @@ where
 
 /// How much faster a compute-bound kernel (no memory traffic, no shared state) runs on two
 /// threads than on one, right now: the median of three alternating timings each. On a shared
-/// machine the second core is not always free, and no two-thread figure measured in the
-/// same run can beat this ratio; 2 means both cores were free.
+/// machine the second core is not always free; a two-thread figure measured in the same run
+/// should not be expected to gain more than this ratio over one thread (2 means both cores
+/// were free).
 pub fn two_thread_speedup() -> f64 {
     let kernel = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
