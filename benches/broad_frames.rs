@@ -68,12 +68,6 @@ fn old_candidate_pairs(mesh: &SweptMesh<'_>, margin: f64, focus: Option<&[bool]>
     vertex_face.chain(edge_edge).collect()
 }
 
-/// Median of `values`.
-fn median(mut values: Vec<f64>) -> f64 {
-    values.sort_by(f64::total_cmp);
-    values[values.len() / 2]
-}
-
 /// Vertices within `FOCUS_RINGS` rings of the faces of `pairs`.
 fn region_around(topology: &Topology, pairs: &[[u32; 2]]) -> Vec<bool> {
     let mut region = vec![false; topology.vertex_count()];
@@ -216,8 +210,12 @@ fn main() {
                 }
                 new_ms.push(time(&new).0);
             }
-            let o = if new_only { f64::NAN } else { median(old_ms) };
-            let n = median(new_ms);
+            let o = if new_only {
+                f64::NAN
+            } else {
+                bench_env::median(old_ms)
+            };
+            let n = bench_env::median(new_ms);
             let moving = (0..case.start.len()).filter(|&v| case.start[v] != case.end[v]);
             let focus_count = focus.map_or(case.start.len(), |f| f.iter().filter(|&&x| x).count());
             println!(

@@ -105,12 +105,6 @@ fn mean(values: Vec<f64>) -> f64 {
     values.iter().sum::<f64>() / values.len() as f64
 }
 
-/// Median of `values`.
-fn median(mut values: Vec<f64>) -> f64 {
-    values.sort_by(f64::total_cmp);
-    values[values.len() / 2]
-}
-
 fn main() {
     let runs: usize = bench_env::number("DM_BENCH_RUNS", 15);
     let (topology, poses) = poses();
@@ -171,7 +165,14 @@ fn main() {
                 counts = (full.len(), near.len());
             }
             let [a, b, c, d, e, f] = rows;
-            let m = [median(a), mean(b), median(c), mean(d), median(e), mean(f)];
+            let m = [
+                bench_env::median(a),
+                mean(b),
+                bench_env::median(c),
+                mean(d),
+                bench_env::median(e),
+                mean(f),
+            ];
             let threads = pool.current_num_threads();
             let cpu = |x: f64| {
                 if threads == 1 {

@@ -80,7 +80,7 @@ fn interleaved(
         assert_eq!(a, b, "{label}: the checker disagrees");
         pairs = a.len();
     }
-    let (old, new) = (median(t_old), median(t_new));
+    let (old, new) = (bench_env::median(t_old), bench_env::median(t_new));
     println!(
         "| {label} | {} | {pairs} | {old:.2} | {new:.2} | {:.2} |",
         pool.current_num_threads(),
@@ -138,7 +138,7 @@ fn mask_table(topology: &Topology, poses: &[Pose], pools: &[ThreadPool]) {
         println!(
             "making the checker (layout and neighbour masks), {} threads: {:.2} ms",
             pool.current_num_threads(),
-            median(times.collect())
+            bench_env::median(times.collect())
         );
     }
     let mut plain = SelfIntersectionChecker::new(topology).without_neighbour_masks();
@@ -187,12 +187,6 @@ fn focus_around(topology: &Topology, pairs: &[[u32; 2]]) -> Vec<bool> {
 /// Milliseconds since `clock`.
 fn ms(clock: Instant) -> f64 {
     clock.elapsed().as_secs_f64() * 1e3
-}
-
-/// Median of `values`.
-fn median(mut values: Vec<f64>) -> f64 {
-    values.sort_by(f64::total_cmp);
-    values[values.len() / 2]
 }
 
 /// Phase times (ms) and counts of one run of the old check.
@@ -253,9 +247,14 @@ fn phase_row<const N: usize, const TIMED: usize>(
 ) {
     let results: Vec<([f64; N], [usize; 2])> = (0..runs).map(|_| pool.install(&phases)).collect();
     let cells: Vec<String> = (0..N)
-        .map(|k| format!("{:.2}", median(results.iter().map(|r| r.0[k]).collect())))
+        .map(|k| {
+            format!(
+                "{:.2}",
+                bench_env::median(results.iter().map(|r| r.0[k]).collect())
+            )
+        })
         .collect();
-    let total = median(results.iter().map(|r| r.0[..TIMED].iter().sum()).collect());
+    let total = bench_env::median(results.iter().map(|r| r.0[..TIMED].iter().sum()).collect());
     let [candidates, pairs] = results[0].1;
     println!(
         "| {label} | {} | {} | {total:.2} | {} {candidates} | {pairs} |",

@@ -44,12 +44,6 @@ fn result_digest(positions: &[Vec3], scales: &[f32]) -> u64 {
     hasher.finish()
 }
 
-/// Median of `values`.
-fn median(mut values: Vec<f64>) -> f64 {
-    values.sort_by(f64::total_cmp);
-    values[values.len() / 2]
-}
-
 /// One run's figures: skinning, smoothing, resolution timings, whole evaluation, events.
 struct Run {
     skinning: f64,
@@ -134,7 +128,7 @@ fn main() {
             let results: Vec<Run> = (0..runs)
                 .map(|_| pool.install(|| run_once(&mut rig, &mut resolver, time)))
                 .collect();
-            let m = |f: &dyn Fn(&Run) -> f64| median(results.iter().map(f).collect());
+            let m = |f: &dyn Fn(&Run) -> f64| bench_env::median(results.iter().map(f).collect());
             let last = &results[results.len() - 1];
             println!(
                 "| {time} | {threads} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {} | {} |",

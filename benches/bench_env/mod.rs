@@ -41,6 +41,15 @@ where
         .collect()
 }
 
+/// The median of `values` (the upper one of the two middle values for an even count).
+///
+/// # Panics
+/// If `values` is empty.
+pub fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
 /// How much faster a compute-bound kernel (no memory traffic, no shared state) runs on two
 /// threads than on one, right now: the median of three alternating timings each. On a shared
 /// machine the second core is not always free; a two-thread figure measured in the same run
@@ -72,9 +81,5 @@ pub fn two_thread_speedup() -> f64 {
         one.push(kernel(1));
         two.push(kernel(2));
     }
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
     median(one) / median(two)
 }
