@@ -291,6 +291,20 @@ pub fn sweep_pairs(
         ..SweepStats::default()
     };
     let clock = Instant::now();
+    let verdicts: Vec<Verdict> = pairs.par_iter().map(verdict).collect();
+    let contact = contact_distance(params);
+    let touching: Vec<bool> = pairs
+        .par_iter()
+        .zip(&verdicts)
+        .map(|(pair, &v)| v == Verdict::Keep && touches_at_start(mesh.start, pair, contact))
+        .collect();
+    // The vertices of pairs in contact at the start stand still from the start: every pair
+    // is classified under that motion, so none needs planning again when they freeze.
+    let held = held_ends(mesh, &pairs, &touching);
+    let mesh = &SweptMesh {
+        end: held.as_deref().unwrap_or(mesh.end),
+        ..*mesh
+    };
     let travel: Vec<f64> = mesh
         .start
         .par_iter()
@@ -299,7 +313,14 @@ pub fn sweep_pairs(
         .collect();
     let starts: Vec<Start> = pairs
         .par_iter()
-        .map(|pair| initial_state(mesh, &travel, params, pair, verdict(pair)))
+        .zip(verdicts.into_par_iter().zip(touching))
+        .map(|(pair, (verdict, touching))| {
+            if touching {
+                Start::Contact
+            } else {
+                initial_state(mesh, &travel, params, pair, verdict)
+            }
+        })
         .collect();
     stats.narrow_ms = elapsed_ms(clock);
     count_starts(&starts, &mut stats);
@@ -485,6 +506,50 @@ fn near_pairs(pairs: Vec<Pair>, starts: &[Start], min_separation: f64) -> Vec<Pa
         })
         .map(|(pair, _)| pair)
         .collect()
+}
+
+/// The distance under which a pair counts as in contact at the start: the contact distance
+/// (Euclidean) of the smallest separation level, plus the rounding slack.
+fn contact_distance(params: &SweepParams) -> f64 {
+    params.min_separation * SEPARATION_LEVELS[SEPARATION_LEVELS.len() - 1] * 3f64.sqrt()
+        + params.slack
+}
+
+/// Whether the two elements of `pair` are within `contact` of each other at `start` (their
+/// corners' boxes first, then their closest points).
+fn touches_at_start(start: &[DVec3], pair: &Pair, contact: f64) -> bool {
+    let x = corners(start, pair);
+    let split = match pair.kind {
+        CollisionKind::VertexFace => 1,
+        CollisionKind::EdgeEdge => 2,
+    };
+    let bounds = |points: &[DVec3]| {
+        let lo = points.iter().fold(DVec3::INFINITY, |m, &p| m.min(p));
+        let hi = points.iter().fold(DVec3::NEG_INFINITY, |m, &p| m.max(p));
+        (lo, hi)
+    };
+    let ((lo_a, hi_a), (lo_b, hi_b)) = (bounds(&x[..split]), bounds(&x[split..]));
+    let gap = (lo_b - hi_a).max(lo_a - hi_b);
+    if gap.max_element() > contact {
+        return false;
+    }
+    let (p, q) = closest_points(pair.kind, &x);
+    (p - q).length() <= contact
+}
+
+/// The end positions with the vertices of the pairs flagged `touching` held at their start
+/// (`None` when no pair is flagged).
+fn held_ends(mesh: &SweptMesh<'_>, pairs: &[Pair], touching: &[bool]) -> Option<Vec<DVec3>> {
+    if !touching.contains(&true) {
+        return None;
+    }
+    let mut end = mesh.end.to_vec();
+    for (pair, _) in pairs.iter().zip(touching).filter(|(_, t)| **t) {
+        for v in pair.vertices {
+            end[v as usize] = mesh.start[v as usize];
+        }
+    }
+    Some(end)
 }
 
 /// Milliseconds since `clock`.
@@ -684,15 +749,6 @@ impl<'a> EventLoop<'a> {
         let mut initial = Vec::new();
         let mut separation = vec![f64::NAN; pairs.len()];
         for (index, start) in starts.iter().enumerate() {
-            if matches!(start, Start::Contact) {
-                // An event at time 0: its vertices freeze before the motion begins.
-                initial.push(Entry {
-                    time: 0.0,
-                    exact: true,
-                    pair: index as u32,
-                    version: 0,
-                });
-            }
             if let Start::Live {
                 separation: s,
                 next,
@@ -712,7 +768,7 @@ impl<'a> EventLoop<'a> {
         }
         let count = pairs.len();
         let vertex_count = motion.start.len();
-        Self {
+        let mut state = Self {
             motion,
             params,
             adjacency: VertexPairs::build(vertex_count, &pairs, &live),
@@ -728,6 +784,23 @@ impl<'a> EventLoop<'a> {
             queries: 0,
             refines: 0,
             recomputed: 0,
+        };
+        state.freeze_contacts(starts);
+        state
+    }
+
+    /// The events at time 0: each pair in contact at the start freezes its free vertices
+    /// before the motion begins (an event for each pair that freezes one, in pair order).
+    /// Nothing is planned again: the pairs were classified with those vertices standing
+    /// still ([`sweep_pairs`]).
+    fn freeze_contacts(&mut self, starts: &[Start]) {
+        for (index, start) in starts.iter().enumerate() {
+            if matches!(start, Start::Contact) {
+                let pair = self.pairs[index];
+                if !self.freeze(&pair, 0.0).is_empty() {
+                    self.record(index as u32, &pair, 0.0);
+                }
+            }
         }
     }
 
@@ -777,33 +850,58 @@ impl<'a> EventLoop<'a> {
     fn resolve(&mut self, entry: Entry) {
         let pair = self.pairs[entry.pair as usize];
         let time = entry.time.clamp(0.0, 1.0);
+        let newly = self.freeze(&pair, time);
+        if newly.is_empty() {
+            return;
+        }
+        let event = self.record(entry.pair, &pair, time);
+        let mut touched = Vec::new();
+        for &v in &newly {
+            for &index in self.adjacency.of(v) {
+                if self.stamp[index as usize] != event {
+                    self.stamp[index as usize] = event;
+                    touched.push(index);
+                }
+            }
+        }
+        self.replan_touched(&touched, time);
+    }
+
+    /// Freezes the free vertices of `pair` at `time`; returns them.
+    fn freeze(&mut self, pair: &Pair, time: f64) -> Vec<u32> {
         let newly: Vec<u32> = pair
             .vertices
             .into_iter()
             .filter(|&v| self.stop[v as usize].is_infinite())
             .collect();
-        if newly.is_empty() {
-            return;
-        }
         for &v in &newly {
             self.stop[v as usize] = time;
         }
+        newly
+    }
+
+    /// Records the event of pair `index` at `time`; returns its number.
+    fn record(&mut self, index: u32, pair: &Pair, time: f64) -> u32 {
         let event = self.events.len() as u32;
         let collision = Collision {
             kind: pair.kind,
             vertices: pair.vertices,
             time: time as f32,
         };
-        self.events.push((time, entry.pair, collision));
-        let mut touched = Vec::new();
-        for &v in &newly {
-            for &index in self.adjacency.of(v) {
-                if self.stamp[index as usize] != event && !self.retired[index as usize] {
-                    self.stamp[index as usize] = event;
-                    self.version[index as usize] += 1;
-                    touched.push(index);
-                }
-            }
+        self.events.push((time, index, collision));
+        event
+    }
+
+    /// Recomputes the pairs `touched` (distinct) over the motion left after `time`, their
+    /// queue entries so far made stale; retired pairs are skipped.
+    fn replan_touched(&mut self, touched: &[u32], time: f64) {
+        let touched: Vec<u32> = touched
+            .iter()
+            .copied()
+            .filter(|&index| !self.retired[index as usize])
+            .collect();
+        for &index in &touched {
+            self.version[index as usize] += 1;
         }
         self.recomputed += touched.len() as u64;
         // The touched pairs are independent of each other: plan them in parallel.
@@ -933,5 +1031,71 @@ pub fn point_at(start: DVec3, end: DVec3, t: f64) -> DVec3 {
         end
     } else {
         start + (end - start) * t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_rng::Lcg;
+
+    /// Four corners around the origin, spread by `scale`.
+    fn corners_near(rng: &mut Lcg, scale: f64) -> Vec<DVec3> {
+        (0..4)
+            .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()) * scale - scale / 2.0)
+            .collect()
+    }
+
+    #[test]
+    fn the_start_contact_test_agrees_with_the_distance() {
+        let mut rng = Lcg(20261219);
+        let contact = 1e-3;
+        let mut found = [0usize; 2];
+        for i in 0..20_000 {
+            let kind = if i % 2 == 0 {
+                CollisionKind::VertexFace
+            } else {
+                CollisionKind::EdgeEdge
+            };
+            // Small elements a little apart, so both answers occur.
+            let mut points = corners_near(&mut rng, 4e-3);
+            let shift = DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 3e-3;
+            let split = if kind == CollisionKind::VertexFace { 1 } else { 2 };
+            for p in &mut points[split..] {
+                *p += shift;
+            }
+            let pair = Pair {
+                kind,
+                vertices: [0, 1, 2, 3],
+            };
+            let x: [DVec3; 4] = std::array::from_fn(|k| points[k]);
+            let (p, q) = closest_points(kind, &x);
+            let expected = (p - q).length() <= contact;
+            assert_eq!(touches_at_start(&points, &pair, contact), expected, "{x:?}");
+            found[usize::from(expected)] += 1;
+        }
+        assert!(found.iter().all(|&n| n > 1000), "{found:?}");
+    }
+
+    #[test]
+    fn held_ends_keep_the_vertices_of_touching_pairs_at_their_start() {
+        let start: Vec<DVec3> = (0..6).map(|i| DVec3::splat(i as f64)).collect();
+        let end: Vec<DVec3> = start.iter().map(|p| *p + 1.0).collect();
+        let mesh = SweptMesh {
+            start: &start,
+            end: &end,
+            triangles: &[],
+            edges: &[],
+            incidence: None,
+        };
+        let pair = |vertices| Pair {
+            kind: CollisionKind::VertexFace,
+            vertices,
+        };
+        let pairs = [pair([0, 1, 2, 3]), pair([2, 3, 4, 5])];
+        assert!(held_ends(&mesh, &pairs, &[false, false]).is_none());
+        let held = held_ends(&mesh, &pairs, &[true, false]).unwrap();
+        assert_eq!(&held[..4], &start[..4]);
+        assert_eq!(&held[4..], &end[4..]);
     }
 }
