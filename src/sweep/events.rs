@@ -1060,7 +1060,11 @@ mod tests {
             // Small elements a little apart, so both answers occur.
             let mut points = corners_near(&mut rng, 4e-3);
             let shift = DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 3e-3;
-            let split = if kind == CollisionKind::VertexFace { 1 } else { 2 };
+            let split = if kind == CollisionKind::VertexFace {
+                1
+            } else {
+                2
+            };
             for p in &mut points[split..] {
                 *p += shift;
             }
