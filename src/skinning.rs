@@ -195,6 +195,14 @@ impl Influences {
         self.bone_weights.len() / self.per_vertex.max(1)
     }
 
+    /// The bones and weights of rows `first..first + count`, one pair of slices per row.
+    fn rows(&self, first: usize, count: usize) -> impl Iterator<Item = (&[u32], &[f32])> {
+        let k = self.per_vertex;
+        let entries = first * k..(first + count) * k;
+        let ids = self.bone_indices[entries.clone()].chunks_exact(k);
+        ids.zip(self.bone_weights[entries].chunks_exact(k))
+    }
+
     /// Linear blend skinning of rows `first..first + out.len()`: `out[i] = Σ w (M_b rest[i])`.
     /// `rest` holds the rest positions of the same rows.
     pub fn linear_blend(
@@ -204,11 +212,8 @@ impl Influences {
         first: usize,
         out: &mut [Vec3A],
     ) {
-        let k = self.per_vertex;
-        let rows = first * k..(first + out.len()) * k;
-        let ids = self.bone_indices[rows.clone()].chunks_exact(k);
-        let ws = self.bone_weights[rows].chunks_exact(k);
-        for (((o, &p), ids), ws) in out.iter_mut().zip(rest).zip(ids).zip(ws) {
+        let rows = self.rows(first, out.len());
+        for ((o, &p), (ids, ws)) in out.iter_mut().zip(rest).zip(rows) {
             let mut sum = Vec3A::ZERO;
             for (&b, &w) in ids.iter().zip(ws) {
                 sum += w * matrices[b as usize].transform_point3a(p);
@@ -227,11 +232,8 @@ impl Influences {
         first: usize,
         out: &mut [Vec3A],
     ) {
-        let k = self.per_vertex;
-        let rows = first * k..(first + out.len()) * k;
-        let ids = self.bone_indices[rows.clone()].chunks_exact(k);
-        let ws = self.bone_weights[rows].chunks_exact(k);
-        for (((o, &p), ids), ws) in out.iter_mut().zip(rest).zip(ids).zip(ws) {
+        let rows = self.rows(first, out.len());
+        for ((o, &p), (ids, ws)) in out.iter_mut().zip(rest).zip(rows) {
             let pivot = bones[ids[0] as usize].real;
             let (mut real, mut dual) = (
                 Quat::from_xyzw(0.0, 0.0, 0.0, 0.0),
