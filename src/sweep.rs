@@ -44,6 +44,16 @@ pub enum CollisionKind {
     EdgeEdge,
 }
 
+impl CollisionKind {
+    /// How many of a pair's four corners belong to its first element.
+    pub fn first_corners(self) -> usize {
+        match self {
+            CollisionKind::VertexFace => 1,
+            CollisionKind::EdgeEdge => 2,
+        }
+    }
+}
+
 /// One resolved collision event of the last evaluation (welded vertex ids).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Collision {

@@ -28,7 +28,7 @@ use std::time::Instant;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::ccd::broad::SweptMesh;
+use crate::ccd::broad::{Aabb, SweptMesh};
 use crate::ccd::narrow::CcdOptions;
 use crate::sweep::groups::independent_groups;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
@@ -519,17 +519,12 @@ fn contact_distance(params: &SweepParams) -> f64 {
 /// corners' boxes first, then their closest points).
 fn touches_at_start(start: &[DVec3], pair: &Pair, contact: f64) -> bool {
     let x = corners(start, pair);
-    let split = match pair.kind {
-        CollisionKind::VertexFace => 1,
-        CollisionKind::EdgeEdge => 2,
-    };
-    let bounds = |points: &[DVec3]| {
-        let lo = points.iter().fold(DVec3::INFINITY, |m, &p| m.min(p));
-        let hi = points.iter().fold(DVec3::NEG_INFINITY, |m, &p| m.max(p));
-        (lo, hi)
-    };
-    let ((lo_a, hi_a), (lo_b, hi_b)) = (bounds(&x[..split]), bounds(&x[split..]));
-    let gap = (lo_b - hi_a).max(lo_a - hi_b);
+    let (first, second) = x.split_at(pair.kind.first_corners());
+    let (a, b) = (
+        Aabb::of_points(first.iter().copied()),
+        Aabb::of_points(second.iter().copied()),
+    );
+    let gap = (b.min - a.max).max(a.min - b.max);
     if gap.max_element() > contact {
         return false;
     }
@@ -1060,12 +1055,7 @@ mod tests {
             // Small elements a little apart, so both answers occur.
             let mut points = corners_near(&mut rng, 4e-3);
             let shift = DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 3e-3;
-            let split = if kind == CollisionKind::VertexFace {
-                1
-            } else {
-                2
-            };
-            for p in &mut points[split..] {
+            for p in &mut points[kind.first_corners()..] {
                 *p += shift;
             }
             let pair = Pair {

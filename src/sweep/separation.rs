@@ -162,7 +162,7 @@ pub fn provably_apart(
 /// given each corner's displacement `travel`. The square root of the largest square is the
 /// largest root (the root is correctly rounded, so monotone): one root instead of four.
 fn relative_reach(kind: CollisionKind, travel: &[DVec3; 4]) -> f64 {
-    let split = first_corners(kind);
+    let split = kind.first_corners();
     let mut reach_squared: f64 = 0.0;
     for a in &travel[..split] {
         for b in &travel[split..] {
@@ -290,14 +290,6 @@ fn closing_along<const SPLIT: usize>(
     }
 }
 
-/// How many of a pair's four corners belong to its first element.
-fn first_corners(kind: CollisionKind) -> usize {
-    match kind {
-        CollisionKind::VertexFace => 1,
-        CollisionKind::EdgeEdge => 2,
-    }
-}
-
 /// The heights of four points along `axis`: `axis.dot(x[k])`, the same arithmetic.
 #[inline]
 fn heights(axis: DVec3, x: &[DVec3; 4]) -> [f64; 4] {
@@ -362,7 +354,7 @@ fn hull_spans([[s0, s1], [e0, e1]]: [[(f64, f64); 2]; 2]) -> [(f64, f64); 2] {
 }
 
 /// `run::<SPLIT>()` with `SPLIT` the number of the first element's corners of `kind`
-/// ([`first_corners`]), so fixed-size loops unroll.
+/// ([`CollisionKind::first_corners`]), so fixed-size loops unroll.
 #[inline]
 fn by_split<R>(kind: CollisionKind, run1: impl FnOnce() -> R, run2: impl FnOnce() -> R) -> R {
     match kind {
@@ -735,7 +727,7 @@ mod tests {
     /// [`axis_proof`] along one axis by the plain formulas: extents over the corners' segment
     /// ends, then at each end.
     fn plain_proof(kind: CollisionKind, x: [&[DVec3; 4]; 2], axis: DVec3, gap: f64) -> AxisProof {
-        let split = first_corners(kind);
+        let split = kind.first_corners();
         let ends = x.map(|x| plain_side(axis, gap, &x[..split], &x[split..]));
         let [start, end] = x;
         let first: Vec<DVec3> = [&start[..split], &end[..split]].concat();
@@ -764,7 +756,7 @@ mod tests {
             end[round % 5 % 4] = start[round % 5 % 4];
             let travel: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
             for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
-                let split = first_corners(kind);
+                let split = kind.first_corners();
                 let plain_reach = (0..split)
                     .flat_map(|a| (split..4).map(move |b| (a, b)))
                     .fold(0.0, |r: f64, (a, b)| {
