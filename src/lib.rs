@@ -1,7 +1,7 @@
 //! # deltamush
 //!
 //! An embeddable Delta Mush deformer that keeps a character's skin from passing through
-//! itself. The pipeline (see `ARCHITECTURE.md` and the README):
+//! itself. The pipeline (see the README, section "Architecture"):
 //!
 //! 1. [`topology`]: weld the input mesh by position, build adjacency and report odd topology.
 //! 2. [`smoothing`]: a precomputed Laplacian smoothing operator (uniform, cotangent, edge length).

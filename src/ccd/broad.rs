@@ -5,11 +5,11 @@
 //! axis-aligned box of its start and end positions, inflated by a margin (the minimum
 //! separation). Because the motion is linear, every position an element takes lies in that
 //! box, so two elements whose boxes are disjoint never come within the margin of each other.
-//! Boxes go into a [`Bvh`] (median split, built and queried in parallel with rayon).
-//!
-//! The static mode ([`overlapping_triangle_pairs`], [`focused_triangle_pairs`]) traverses a
-//! [`BoxTree`] against itself instead; the static self-intersection check uses that tree
-//! directly ([`crate::intersections`]).
+//! The candidates come from [`BoxTree`]s of those boxes (one per subset of elements),
+//! traversed against themselves or each other in parallel; so does the static mode ([`overlapping_triangle_pairs`],
+//! [`focused_triangle_pairs`]), and the static self-intersection check uses that tree directly
+//! ([`crate::intersections`]). The older median-split [`Bvh`] stays public: the integration
+//! tests' reference self-intersection check is built on it.
 
 use glam::DVec3;
 use rayon::prelude::*;

@@ -2,7 +2,7 @@
 //!
 //! - [`narrow`]: conservative vertex-face and edge-edge CCD (Tight-Inclusion, from its
 //!   mathematics): never misses a contact, returns a time of impact never later than the true one.
-//! - [`broad`]: swept-box broad phase (BVH) built and queried in parallel.
+//! - [`broad`]: swept-box broad phase on the box tree, built and traversed in parallel.
 //! - [`box_tree`]: a Morton-ordered 4-wide box tree for every overlapping pair of boxes
 //!   that move every frame (the static mode and the static self-intersection check).
 //! - [`morton`]: Morton codes of points and the radix sort by them (the box tree's order).
