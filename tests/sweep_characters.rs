@@ -107,11 +107,12 @@ fn delta_scales_change_smoothly_between_frames() {
 /// traversal may find candidates in any order, and events at equal times are taken in a
 /// canonical one (MakeHuman's fists, hundreds of events).
 #[test]
-fn resolution_is_the_same_on_one_and_two_threads() {
+fn resolution_is_the_same_on_one_two_and_eight_threads() {
     // The fists (two independent groups, whose event loops run side by side) and the hug (one
-    // group, whose loop shares its planning with a second thread).
+    // group, whose loop shares its replanning with the other threads; from 8 threads it also
+    // plans coming-up bounds in parallel batches).
     for time in [9.0, 7.0] {
-        let results: Vec<(Vec<glam::Vec3>, u64)> = [1, 2]
+        let results: Vec<(Vec<glam::Vec3>, u64)> = [1, 2, 8]
             .into_iter()
             .map(|threads| {
                 let settings = Settings {
@@ -128,10 +129,12 @@ fn resolution_is_the_same_on_one_and_two_threads() {
             })
             .collect();
         assert!(results[0].1 > 100, "t = {time}: {} events", results[0].1);
-        assert_eq!(results[0].1, results[1].1, "t = {time}");
-        assert!(
-            results[0].0 == results[1].0,
-            "t = {time}: positions differ between 1 and 2 threads"
-        );
+        for (threads, result) in [2, 8].iter().zip(&results[1..]) {
+            assert_eq!(results[0].1, result.1, "t = {time}, {threads} threads");
+            assert!(
+                results[0].0 == result.0,
+                "t = {time}: positions differ between 1 and {threads} threads"
+            );
+        }
     }
 }

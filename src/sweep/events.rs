@@ -130,6 +130,9 @@ const MIN_PARALLEL_PLANS: usize = 64;
 
 /// Bounds coming up that the event loop plans together, per thread: enough to share out,
 /// few enough that little is planned again when one of them finds an early time of impact.
+/// A loop batches them only where the batch reaches [`MIN_PARALLEL_PLANS`] (from 8 threads):
+/// planned on one thread, a batch only adds the plans it throws away (at MakeHuman's hug on 2
+/// threads, batches of 16 made 3,084 plans for 1,349 refinements).
 const REFINE_BATCH_PER_THREAD: usize = 8;
 
 /// The initial state of one candidate after the parallel classification.
@@ -801,11 +804,7 @@ impl<'a> EventLoop<'a> {
 
     /// Pops events until the queue is empty.
     fn run(&mut self) {
-        let batch_size = if self.parallel {
-            REFINE_BATCH_PER_THREAD * rayon::current_num_threads()
-        } else {
-            1
-        };
+        let batch_size = self.refine_batch_size();
         let mut batch = Vec::with_capacity(batch_size);
         loop {
             let event = self.next_refines(batch_size, &mut batch);
@@ -820,6 +819,17 @@ impl<'a> EventLoop<'a> {
             } else {
                 return;
             }
+        }
+    }
+
+    /// How many bounds coming up [`Self::run`] takes together: a parallel batch
+    /// ([`REFINE_BATCH_PER_THREAD`]) where it would be planned on the threads, else one.
+    fn refine_batch_size(&self) -> usize {
+        let batch = REFINE_BATCH_PER_THREAD * rayon::current_num_threads();
+        if self.parallel && batch >= MIN_PARALLEL_PLANS {
+            batch
+        } else {
+            1
         }
     }
 
