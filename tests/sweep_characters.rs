@@ -110,9 +110,10 @@ fn delta_scales_change_smoothly_between_frames() {
 fn resolution_is_the_same_on_one_two_and_eight_threads() {
     // The fists (two independent groups, whose event loops run side by side) and the hug (one
     // group, whose loop shares its replanning with the other threads; from 8 threads it also
-    // plans coming-up bounds in parallel batches).
+    // plans coming-up bounds in parallel batches: 28 batches of 64 here, counted once).
+    const THREADS: [u32; 3] = [1, 2, 8];
     for time in [9.0, 7.0] {
-        let results: Vec<(Vec<glam::Vec3>, u64)> = [1, 2, 8]
+        let results: Vec<(Vec<glam::Vec3>, u64)> = THREADS
             .into_iter()
             .map(|threads| {
                 let settings = Settings {
@@ -129,7 +130,7 @@ fn resolution_is_the_same_on_one_two_and_eight_threads() {
             })
             .collect();
         assert!(results[0].1 > 100, "t = {time}: {} events", results[0].1);
-        for (threads, result) in [2, 8].iter().zip(&results[1..]) {
+        for (threads, result) in THREADS.iter().zip(&results).skip(1) {
             assert_eq!(results[0].1, result.1, "t = {time}, {threads} threads");
             assert!(
                 results[0].0 == result.0,
