@@ -15,6 +15,8 @@
 # not time (cache misses and parallel speed-up do not show), so check a gain in wall time too.
 # Three runs of one binary agreed within 0.1% in the total.
 set -euo pipefail
+command -v valgrind >/dev/null || { echo "callgrind_resolve.sh: needs valgrind (apt-get install valgrind)" >&2; exit 1; }
+[ $# -gt 0 ] || { echo "usage: bash benches/callgrind_resolve.sh BINARY..." >&2; exit 1; }
 times=${DM_BENCH_TIMES:-9}
 out=$(mktemp -d)
 count() {
@@ -23,7 +25,8 @@ count() {
   DM_BENCH_THREADS=1 DM_BENCH_TIMES="$time" DM_BENCH_RUNS=1 valgrind --tool=callgrind \
     --callgrind-out-file="$file" --collect-atstart=no \
     --toggle-collect='deltamush::sweep::CollisionResolver::resolve' \
-    "$binary" --bench >/dev/null 2>&1
+    "$binary" --bench >"$file.log" 2>&1 || { echo "$binary at t=$time failed: see $file.log" >&2; return 1; }
+  rm -f "$file.log"
 }
 for time in ${times//,/ }; do
   running=0
@@ -37,6 +40,10 @@ for time in ${times//,/ }; do
   done
   wait
 done
+if ls "$out"/*.log >/dev/null 2>&1; then
+  echo "some runs failed; their logs are in $out" >&2
+  exit 1
+fi
 python3 - "$out" "$@" <<'PY'
 import os, re, subprocess, sys
 out, binaries = sys.argv[1], sys.argv[2:]
@@ -51,7 +58,8 @@ parts = [
 ]
 print("| binary | t | " + " | ".join(name for name, _ in parts) + " |")
 print("|---|---|" + "---|" * len(parts))
-for name in sorted(os.listdir(out), key=lambda n: (float(n.rsplit(".t", 1)[1]), n)):
+names = [n for n in os.listdir(out) if not n.endswith(".log")]
+for name in sorted(names, key=lambda n: (float(n.rsplit(".t", 1)[1]), n)):
     binary, t = name.rsplit(".t", 1)
     report = subprocess.run(
         ["callgrind_annotate", "--inclusive=yes", os.path.join(out, name)],
