@@ -17,6 +17,11 @@
 set -euo pipefail
 command -v valgrind >/dev/null || { echo "callgrind_resolve.sh: needs valgrind (apt-get install valgrind)" >&2; exit 1; }
 [ $# -gt 0 ] || { echo "usage: bash benches/callgrind_resolve.sh BINARY..." >&2; exit 1; }
+# Counts are filed and tabulated by file name: two binaries of one name would overwrite.
+if [ "$(for b in "$@"; do basename "$b"; done | sort | uniq -d)" ]; then
+  echo "callgrind_resolve.sh: give the binaries distinct file names" >&2
+  exit 1
+fi
 times=${DM_BENCH_TIMES:-9}
 out=$(mktemp -d)
 count() {
@@ -44,9 +49,9 @@ if ls "$out"/*.log >/dev/null 2>&1; then
   echo "some runs failed; their logs are in $out" >&2
   exit 1
 fi
-python3 - "$out" "$@" <<'PY'
+python3 - "$out" <<'PY'
 import os, re, subprocess, sys
-out, binaries = sys.argv[1], sys.argv[2:]
+out = sys.argv[1]
 parts = [
     ("resolve", "deltamush::sweep::CollisionResolver::resolve"),
     ("static checks", "deltamush::intersections::checker::SelfIntersectionChecker::intersecting_pairs"),
