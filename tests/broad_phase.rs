@@ -12,6 +12,7 @@ use deltamush::ccd::broad::{
     Aabb, Candidates, ElementIncidence, SweptMesh, focused_candidates, focused_triangle_pairs,
     overlapping_triangle_pairs, shares_vertex, swept_candidates, triangle_edges,
 };
+use deltamush::ccd::diagonal::DiagonalBox;
 use deltamush::ccd::focused::sorted_candidates;
 use deltamush::ccd::narrow::{CcdOptions, edge_edge_ccd, vertex_face_ccd};
 use deltamush::settings::Settings;
@@ -56,6 +57,14 @@ fn swept_box(mesh: &SweptMesh<'_>, ids: &[u32], margin: f64) -> Aabb {
     Aabb::of_points(ids.iter().flat_map(ends)).inflated(margin)
 }
 
+/// Whether the elements `a` and `b` may meet: their boxes (inflated by `margin`) overlap,
+/// and so do their diagonal extents (the broad phase's second test).
+fn may_meet(mesh: &SweptMesh<'_>, a: &[u32], b: &[u32], margin: f64) -> bool {
+    let diagonal = |ids: &[u32]| mesh.swept_diagonal(ids, margin);
+    swept_box(mesh, a, margin).overlaps(&swept_box(mesh, b, margin))
+        && diagonal(a).overlaps(&diagonal(b))
+}
+
 /// Whether one of the vertices `ids` moves.
 fn any_moves(mesh: &SweptMesh<'_>, ids: &[u32]) -> bool {
     ids.iter()
@@ -64,13 +73,12 @@ fn any_moves(mesh: &SweptMesh<'_>, ids: &[u32]) -> bool {
 
 /// Every pair the broad phase must return, by testing all pairs.
 fn brute_force(mesh: &SweptMesh<'_>, margin: f64, keep_static: bool) -> Candidates {
-    let bx = |ids: &[u32]| swept_box(mesh, ids, margin);
     let moves = |ids: &[u32]| keep_static || any_moves(mesh, ids);
     let mut found = Candidates::default();
     for v in 0..mesh.start.len() as u32 {
         for (t, tri) in mesh.triangles.iter().enumerate() {
             let ids = [v, tri[0], tri[1], tri[2]];
-            if !tri.contains(&v) && moves(&ids) && bx(&[v]).overlaps(&bx(tri)) {
+            if !tri.contains(&v) && moves(&ids) && may_meet(mesh, &[v], tri, margin) {
                 found.vertex_face.push([v, t as u32]);
             }
         }
@@ -78,7 +86,7 @@ fn brute_force(mesh: &SweptMesh<'_>, margin: f64, keep_static: bool) -> Candidat
     for (a, ea) in mesh.edges.iter().enumerate() {
         for (b, eb) in mesh.edges.iter().enumerate().skip(a + 1) {
             let ids = [ea[0], ea[1], eb[0], eb[1]];
-            if !shares_vertex(ea, eb) && moves(&ids) && bx(ea).overlaps(&bx(eb)) {
+            if !shares_vertex(ea, eb) && moves(&ids) && may_meet(mesh, ea, eb, margin) {
                 found.edge_edge.push([a as u32, b as u32]);
             }
         }
@@ -251,25 +259,33 @@ fn every_colliding_simulation_pair_is_a_candidate() {
     }
 }
 
-/// The pairs of `mesh` with a vertex in `focus` and a moving vertex whose boxes overlap, by
-/// testing every focus element against every element.
+/// The pairs of `mesh` with a vertex in `focus` and a moving vertex that may meet (boxes
+/// and diagonal extents overlap), by testing every focus element against every element.
 fn brute_force_focused(mesh: &SweptMesh<'_>, margin: f64, focus: &[bool]) -> Candidates {
-    let bx = |ids: &[u32]| swept_box(mesh, ids, margin);
+    let bounds = |ids: &[u32]| {
+        (
+            swept_box(mesh, ids, margin),
+            mesh.swept_diagonal(ids, margin),
+        )
+    };
+    let meet = |(a, ad): &(Aabb, DiagonalBox), (b, bd): &(Aabb, DiagonalBox)| {
+        a.overlaps(b) && ad.overlaps(bd)
+    };
     let moves = |ids: &[u32]| any_moves(mesh, ids);
     let touches = |ids: &[u32]| ids.iter().any(|&v| focus[v as usize]);
-    let tri_boxes: Vec<Aabb> = mesh.triangles.iter().map(|t| bx(t)).collect();
-    let edge_boxes: Vec<Aabb> = mesh.edges.iter().map(|e| bx(e)).collect();
+    let tri_boxes: Vec<_> = mesh.triangles.iter().map(|t| bounds(t)).collect();
+    let edge_boxes: Vec<_> = mesh.edges.iter().map(|e| bounds(e)).collect();
     let vertex_face = (0..mesh.start.len() as u32)
         .into_par_iter()
         .flat_map_iter(|v| {
-            let (tri_boxes, vb) = (&tri_boxes, bx(&[v]));
+            let (tri_boxes, vb) = (&tri_boxes, bounds(&[v]));
             mesh.triangles
                 .iter()
                 .enumerate()
                 .filter_map(move |(t, tri)| {
                     let ids = [v, tri[0], tri[1], tri[2]];
                     let keep = touches(&ids) && moves(&ids) && !tri.contains(&v);
-                    (keep && vb.overlaps(&tri_boxes[t])).then_some([v, t as u32])
+                    (keep && meet(&vb, &tri_boxes[t])).then_some([v, t as u32])
                 })
         })
         .collect();
@@ -283,7 +299,7 @@ fn brute_force_focused(mesh: &SweptMesh<'_>, margin: f64, focus: &[bool]) -> Can
             mesh.edges.iter().enumerate().filter_map(move |(b, eb)| {
                 let ids = [ea[0], ea[1], eb[0], eb[1]];
                 let keep = moves(&ids) && !shares_vertex(&ea, eb);
-                let overlap = keep && edge_boxes[a as usize].overlaps(&edge_boxes[b]);
+                let overlap = keep && meet(&edge_boxes[a as usize], &edge_boxes[b]);
                 overlap.then_some([a.min(b as u32), a.max(b as u32)])
             })
         })

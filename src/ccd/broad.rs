@@ -5,16 +5,20 @@
 //! axis-aligned box of its start and end positions, inflated by a margin (the minimum
 //! separation). Because the motion is linear, every position an element takes lies in that
 //! box, so two elements whose boxes are disjoint never come within the margin of each other.
-//! The candidates come from [`BoxTree`]s of those boxes (one per subset of elements),
-//! traversed against themselves or each other in parallel; so does the static mode ([`overlapping_triangle_pairs`],
-//! [`focused_triangle_pairs`]), and the static self-intersection check uses that tree directly
-//! ([`crate::intersections`]). The older median-split [`Bvh`] stays public: the integration
+//! Swept candidates must also overlap along the six face diagonals ([`crate::ccd::diagonal`]),
+//! which cuts the many pairs whose boxes overlap only because they move diagonally. The
+//! candidates come from [`BoxTree`]s of those boxes (one per subset of elements), traversed
+//! against themselves or each other in parallel; so does the static mode
+//! ([`overlapping_triangle_pairs`], [`focused_triangle_pairs`]), and the static
+//! self-intersection check uses that tree directly ([`crate::intersections`]). The older
+//! median-split [`Bvh`] stays public: the integration
 //! tests' reference self-intersection check is built on it.
 
 use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::ccd::box_tree::BoxTree;
+use crate::ccd::diagonal::DiagonalBox;
 use crate::ccd::focus::FocusSplit;
 use crate::ccd::occupancy::Occupancy;
 use crate::csr::{Csr, csr};
@@ -344,6 +348,26 @@ impl<'a> SweptMesh<'a> {
         Aabb::of_points(points).inflated(margin)
     }
 
+    /// The extents along the face diagonals swept by the vertices `ids`, grown for `margin`
+    /// as [`DiagonalBox::inflated`] says.
+    pub fn swept_diagonal(&self, ids: &[u32], margin: f64) -> DiagonalBox {
+        let points = ids
+            .iter()
+            .flat_map(|&v| [self.start[v as usize], self.end[v as usize]]);
+        DiagonalBox::of_points(points).inflated(margin)
+    }
+
+    /// Whether the elements with vertices `a` and `b` may come within `2 margin` of each
+    /// other: their swept boxes, inflated by `margin`, overlap, and so do their diagonal
+    /// extents ([`SweptMesh::swept_diagonal`]).
+    pub fn may_meet(&self, a: &[u32], b: &[u32], margin: f64) -> bool {
+        self.swept_box(a, margin)
+            .overlaps(&self.swept_box(b, margin))
+            && self
+                .swept_diagonal(a, margin)
+                .overlaps(&self.swept_diagonal(b, margin))
+    }
+
     /// Swept boxes of every vertex path.
     pub fn vertex_boxes(&self, margin: f64) -> Vec<Aabb> {
         (0..self.start.len() as u32)
@@ -402,9 +426,10 @@ impl Candidates {
 }
 
 /// Every vertex-face and edge-edge pair of `mesh` whose swept boxes, inflated by `margin`,
-/// overlap; pairs sharing a vertex are skipped. Pairs in which no vertex moves are skipped
-/// too (they cannot come into contact during the motion unless they start in contact, which
-/// a static check finds), unless `keep_static` is set. Unordered.
+/// overlap, and their diagonal extents too ([`SweptMesh::may_meet`]); pairs sharing a vertex
+/// are skipped. Pairs in which no vertex moves are skipped too (they cannot come into
+/// contact during the motion unless they start in contact, which a static check finds),
+/// unless `keep_static` is set. Unordered.
 pub fn swept_candidates(mesh: &SweptMesh<'_>, margin: f64, keep_static: bool) -> Candidates {
     let everywhere = vec![true; mesh.start.len()];
     focused_candidates(mesh, margin, keep_static, &everywhere)
@@ -464,7 +489,7 @@ fn focused_vertex_face(
     let accept = |v: u32, t: u32| {
         let tri = &mesh.triangles[t as usize];
         let fresh = !tri.contains(&v) && active(&[v, tri[0], tri[1], tri[2]]);
-        (fresh && vertex_box(v).overlaps(&triangle_box(t))).then_some([v, t])
+        (fresh && mesh.may_meet(&[v], tri, margin)).then_some([v, t])
     };
     let mut pairs = overlapping_items(&near_vertices, Some(&near_triangles), accept);
     pairs.extend(overlapping_items(
@@ -498,7 +523,7 @@ fn focused_edge_edge(
     let accept = |a: u32, b: u32| {
         let (ea, eb) = (mesh.edges[a as usize], mesh.edges[b as usize]);
         let fresh = !shares_vertex(&ea, &eb) && active(&[ea[0], ea[1], eb[0], eb[1]]);
-        (fresh && edge_box(a).overlaps(&edge_box(b))).then_some([a.min(b), a.max(b)])
+        (fresh && mesh.may_meet(&ea, &eb, margin)).then_some([a.min(b), a.max(b)])
     };
     let mut pairs = overlapping_items(&near_edges, None, accept);
     pairs.extend(overlapping_items(&near_edges, Some(&far_edges), accept));

@@ -17,6 +17,7 @@ use rayon::prelude::*;
 
 use crate::ccd::box_tree::BoxTree;
 use crate::ccd::broad::{Aabb, Candidates, SweptMesh, shares_vertex};
+use crate::ccd::diagonal::DiagonalBox;
 use crate::ccd::occupancy::{CELLS_ABOVE, Occupancy};
 use crate::ccd::radix::sort_chunks;
 
@@ -83,7 +84,7 @@ impl SortedCandidates {
 }
 
 /// The vertex-face and edge-edge pairs of `mesh` whose swept boxes, inflated by `margin`,
-/// overlap, sharing no vertex, with a moving vertex and (with a `focus`) a vertex in the
+/// overlap, and their diagonal extents too, sharing no vertex, with a moving vertex and (with a `focus`) a vertex in the
 /// focus: [`focused_candidates`] with `keep_static` false, sorted.
 ///
 /// [`focused_candidates`]: crate::ccd::broad::focused_candidates
@@ -150,6 +151,16 @@ impl<'m> VertexBoxes<'m> {
             .fold(Aabb::EMPTY, |b, &v| b.union(&self.vertex(v)))
     }
 
+    /// The diagonal extents swept by an element with vertices `ids`, grown for the margin
+    /// (the same bits as [`SweptMesh::swept_diagonal`]).
+    #[inline]
+    fn diagonal_of<const K: usize>(&self, ids: [u32; K]) -> DiagonalBox {
+        let points = ids
+            .iter()
+            .flat_map(|&v| [self.start[v as usize], self.end[v as usize]]);
+        DiagonalBox::of_points(points).inflated(self.margin)
+    }
+
     /// The flags of an element with vertices `ids`.
     #[inline]
     fn flags<const K: usize>(&self, ids: [u32; K]) -> u8 {
@@ -157,13 +168,32 @@ impl<'m> VertexBoxes<'m> {
     }
 }
 
-/// Some elements of one kind in a box tree, their ids, boxes and moving flags stored in the
-/// tree's leaf order.
+/// Some elements of one kind in a box tree, their ids, boxes, diagonal extents and moving
+/// flags stored in the tree's leaf order.
 struct Side {
     ids: Vec<u32>,
     boxes: Vec<Aabb>,
+    diagonals: Vec<DiagonalBox>,
     moves: Vec<bool>,
     tree: BoxTree,
+}
+
+/// One element of a [`Side`], as a pair test sees it.
+#[derive(Clone, Copy)]
+struct Item<'s> {
+    id: u32,
+    bounds: &'s Aabb,
+    diagonal: &'s DiagonalBox,
+    moves: bool,
+}
+
+impl Item<'_> {
+    /// Whether the two elements' boxes and diagonal extents both overlap: they may come
+    /// within the margin of each other.
+    #[inline]
+    fn may_meet(&self, other: &Self) -> bool {
+        self.bounds.overlaps(other.bounds) && self.diagonal.overlaps(other.diagonal)
+    }
 }
 
 impl Side {
@@ -186,19 +216,29 @@ impl Side {
             .par_iter()
             .map(|&i| vertices.flags(corners(i)) & MOVES != 0)
             .collect();
+        let diagonals = ids
+            .par_iter()
+            .map(|&i| vertices.diagonal_of(corners(i)))
+            .collect();
         Self {
             ids,
             boxes,
+            diagonals,
             moves,
             tree,
         }
     }
 
-    /// Element id, box and moving flag at tree position `k`.
+    /// The element at tree position `k`.
     #[inline]
-    fn item(&self, k: u32) -> (u32, &Aabb, bool) {
+    fn item(&self, k: u32) -> Item<'_> {
         let k = k as usize;
-        (self.ids[k], &self.boxes[k], self.moves[k])
+        Item {
+            id: self.ids[k],
+            bounds: &self.boxes[k],
+            diagonal: &self.diagonals[k],
+            moves: self.moves[k],
+        }
     }
 
     /// The boxes (in leaf order).
@@ -414,7 +454,7 @@ fn id_bits(count: usize) -> u32 {
 fn overlapping_keys(
     a: &Side,
     b: Option<&Side>,
-    key: impl Fn((u32, &Aabb, bool), (u32, &Aabb, bool)) -> Option<u64> + Sync,
+    key: impl Fn(Item<'_>, Item<'_>) -> Option<u64> + Sync,
 ) -> Vec<Vec<u64>> {
     let keep = |out: &mut Vec<u64>, x, y| out.extend(key(x, y));
     match b {
@@ -431,9 +471,10 @@ fn overlapping_keys(
 /// near triangles.
 fn vertex_face_pairs(mesh: &SweptMesh<'_>, near: &ElementSets, far: &ElementSets) -> KeyList {
     let shift = id_bits(mesh.triangles.len());
-    let key = |(v, vb, vm): (u32, &Aabb, bool), (t, tb, tm): (u32, &Aabb, bool)| {
-        let fresh = (vm || tm) && !mesh.triangles[t as usize].contains(&v);
-        (fresh && vb.overlaps(tb)).then_some((u64::from(v) << shift) | u64::from(t))
+    let key = |vertex: Item<'_>, triangle: Item<'_>| {
+        let (v, t) = (vertex.id, triangle.id);
+        let fresh = (vertex.moves || triangle.moves) && !mesh.triangles[t as usize].contains(&v);
+        (fresh && vertex.may_meet(&triangle)).then_some((u64::from(v) << shift) | u64::from(t))
     };
     let mut chunks = overlapping_keys(&near.vertices, Some(&near.triangles), key);
     chunks.extend(overlapping_keys(&near.vertices, Some(&far.triangles), key));
@@ -448,11 +489,12 @@ fn vertex_face_pairs(mesh: &SweptMesh<'_>, near: &ElementSets, far: &ElementSets
 /// The edge-edge pairs: near edges against each other and against far edges.
 fn edge_edge_pairs(mesh: &SweptMesh<'_>, near: &ElementSets, far: &ElementSets) -> KeyList {
     let shift = id_bits(mesh.edges.len());
-    let key = |(a, ab, am): (u32, &Aabb, bool), (b, bb, bm): (u32, &Aabb, bool)| {
+    let key = |first: Item<'_>, second: Item<'_>| {
+        let (a, b) = (first.id, second.id);
         let (ea, eb) = (mesh.edges[a as usize], mesh.edges[b as usize]);
-        let fresh = (am || bm) && !shares_vertex(&ea, &eb);
+        let fresh = (first.moves || second.moves) && !shares_vertex(&ea, &eb);
         let (lo, hi) = (a.min(b), a.max(b));
-        (fresh && ab.overlaps(bb)).then_some((u64::from(lo) << shift) | u64::from(hi))
+        (fresh && first.may_meet(&second)).then_some((u64::from(lo) << shift) | u64::from(hi))
     };
     let mut chunks = overlapping_keys(&near.edges, None, key);
     chunks.extend(overlapping_keys(&near.edges, Some(&far.edges), key));

@@ -3,6 +3,8 @@
 //! - [`narrow`]: conservative vertex-face and edge-edge CCD (Tight-Inclusion, from its
 //!   mathematics): never misses a contact, returns a time of impact never later than the true one.
 //! - [`broad`]: swept-box broad phase on the box tree, built and traversed in parallel.
+//! - [`diagonal`]: extents along the six face diagonals, the broad phase's second test
+//!   (tighter than boxes around diagonal motion).
 //! - [`box_tree`]: a Morton-ordered 4-wide box tree for every overlapping pair of boxes
 //!   that move every frame (the static mode and the static self-intersection check).
 //! - [`morton`]: Morton codes of points and the radix sort by them (the box tree's order).
@@ -17,6 +19,7 @@
 //!
 //! [`narrow`]: crate::ccd::narrow
 //! [`broad`]: crate::ccd::broad
+//! [`diagonal`]: crate::ccd::diagonal
 //! [`box_tree`]: crate::ccd::box_tree
 //! [`morton`]: crate::ccd::morton
 //! [`occupancy`]: crate::ccd::occupancy
@@ -27,6 +30,7 @@
 
 pub mod box_tree;
 pub mod broad;
+pub mod diagonal;
 pub mod focus;
 pub mod focused;
 pub mod morton;

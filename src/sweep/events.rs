@@ -275,7 +275,8 @@ pub fn sweep(
 /// `F(t, u, v)` lie within the difference of the two elements' swept boxes, so a pair whose
 /// grown boxes are apart can never be a hit (growing each box by the whole separation, as
 /// DESIGN section 3 says, finds more pairs, at MakeHuman's fists half as many again, none of
-/// which can come within the separation).
+/// which can come within the separation). The diagonal extents the broad phase also tests
+/// grow by twice this, for the same reason ([`crate::ccd::diagonal`]).
 pub fn broad_margin(params: &SweepParams) -> f64 {
     0.5 * params.min_separation + params.slack
 }

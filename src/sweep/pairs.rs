@@ -29,10 +29,11 @@ impl Pair {
     }
 }
 
-/// All candidate pairs of the motion of `mesh`, boxes inflated by `margin`; pairs in which no
-/// vertex moves are left out, and with a `focus`, pairs without a vertex in it. Sorted
-/// (vertex-face pairs first, each kind by its element ids), whatever the thread count: events
-/// at equal times are taken in pair order, so a canonical order keeps results reproducible.
+/// All candidate pairs of the motion of `mesh`, boxes (and diagonal extents) grown by
+/// `margin`; pairs in which no vertex moves are left out, and with a `focus`, pairs without a
+/// vertex in it. Sorted (vertex-face pairs first, each kind by its element ids), whatever the
+/// thread count: events at equal times are taken in pair order, so a canonical order keeps
+/// results reproducible.
 pub fn candidate_pairs(mesh: &SweptMesh<'_>, margin: f64, focus: Option<&[bool]>) -> Vec<Pair> {
     let found = sorted_candidates(mesh, margin, focus);
     let (vf, ee) = (&found.vertex_face, &found.edge_edge);
