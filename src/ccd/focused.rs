@@ -192,8 +192,16 @@ impl Item<'_> {
     /// within the margin of each other.
     #[inline]
     fn may_meet(&self, other: &Self) -> bool {
-        self.bounds.overlaps(other.bounds) && self.diagonal.overlaps(other.diagonal)
+        self.bounds.overlaps(other.bounds) && diagonals_overlap(self.diagonal, other.diagonal)
     }
+}
+
+/// [`DiagonalBox::overlaps`], out of line: the box tree's traversal calls the pair test for
+/// every pair of leaf items, and most fail on their boxes, so the rest of the test is kept
+/// out of the inlined part.
+#[inline(never)]
+fn diagonals_overlap(a: &DiagonalBox, b: &DiagonalBox) -> bool {
+    a.overlaps(b)
 }
 
 impl Side {
