@@ -70,6 +70,15 @@ impl Aabb {
         self.min.cmple(other.max).all() && other.min.cmple(self.max).all()
     }
 
+    /// The largest gap between the boxes along an axis: positive when some axis separates
+    /// them by that much, zero or less when they overlap (touching counts).
+    #[inline]
+    pub fn gap(&self, other: &Self) -> f64 {
+        (other.min - self.max)
+            .max(self.min - other.max)
+            .max_element()
+    }
+
     /// The centre of the box.
     #[inline]
     pub fn center(&self) -> DVec3 {
@@ -684,6 +693,16 @@ mod tests {
                 .collect();
             assert_eq!(incidence.edges_at(&vertices), expected, "{vertices:?}");
         }
+    }
+
+    #[test]
+    fn the_gap_is_the_widest_separating_axis() {
+        let a = unit_box(DVec3::ZERO);
+        assert_eq!(a.gap(&unit_box(DVec3::new(3.0, 0.5, -1.5))), 2.0);
+        assert_eq!(unit_box(DVec3::new(0.0, -4.0, 0.0)).gap(&a), 3.0);
+        // Touching boxes have no gap; overlapping ones a negative one.
+        assert_eq!(a.gap(&unit_box(DVec3::X)), 0.0);
+        assert!(a.gap(&unit_box(DVec3::splat(0.5))) < 0.0);
     }
 
     #[test]

@@ -528,8 +528,7 @@ fn touches_at_start(start: &[DVec3], pair: &Pair, contact: f64) -> bool {
         Aabb::of_points(first.iter().copied()),
         Aabb::of_points(second.iter().copied()),
     );
-    let gap = (b.min - a.max).max(a.min - b.max);
-    if gap.max_element() > contact {
+    if a.gap(&b) > contact {
         return false;
     }
     let (p, q) = closest_points(pair.kind, &x);
