@@ -126,6 +126,51 @@ mod tests {
     }
 
     #[test]
+    fn moving_elements_that_come_within_twice_the_margin_overlap() {
+        // A moving triangle and a moving segment (each corner on its own straight path);
+        // whenever sampled points of the two, at a sampled time, are within an L-infinity
+        // distance of 2 margin, the swept extents must overlap.
+        let mut rng = Lcg(5);
+        let mut unit = move || rng.unit();
+        let (mut close_calls, mut cut) = (0, 0);
+        for _ in 0..3000 {
+            let margin = 0.02 + 0.1 * unit();
+            let mut point = |scale: f64| (DVec3::new(unit(), unit(), unit()) - 0.5) * scale;
+            // Small elements a little apart, each moving by up to its own size.
+            let (centre, shift) = (point(1.0), point(0.6));
+            let mut corner = |at: DVec3| {
+                let start = at + point(0.3);
+                [start, start + shift + point(0.3)]
+            };
+            let triangle: [[DVec3; 2]; 3] = std::array::from_fn(|_| corner(DVec3::ZERO));
+            let segment: [[DVec3; 2]; 2] = std::array::from_fn(|_| corner(centre));
+            let swept = |corners: &[[DVec3; 2]]| {
+                DiagonalBox::of_points(corners.iter().flatten().copied()).inflated(margin)
+            };
+            let overlap = swept(&triangle).overlaps(&swept(&segment));
+            cut += usize::from(!overlap);
+            let at = |[a, b]: [DVec3; 2], t: f64| a.lerp(b, t);
+            for step in 0..=8 {
+                let t = f64::from(step) / 8.0;
+                for (u, v, w) in [(0.2, 0.3, 0.7), (0.6, 0.1, 0.0), (1.0, 0.0, 0.5)] {
+                    let on_triangle = at(triangle[0], t) * (1.0 - u - v)
+                        + at(triangle[1], t) * u
+                        + at(triangle[2], t) * v;
+                    let on_segment = at(segment[0], t).lerp(at(segment[1], t), w);
+                    let near = (on_triangle - on_segment).abs().max_element() <= 2.0 * margin;
+                    close_calls += usize::from(near);
+                    assert!(!near || overlap, "a close pair cut at t = {t}");
+                }
+            }
+        }
+        // Both kinds of case occur: close samples, and pairs the extents cut.
+        assert!(
+            close_calls > 1000 && cut > 1000,
+            "{close_calls} close, {cut} cut"
+        );
+    }
+
+    #[test]
     fn parallel_diagonal_paths_are_apart_though_their_boxes_overlap() {
         // Two paths along (1, 1, 0), 0.5 apart across the diagonal.
         let (a0, a1) = (DVec3::ZERO, DVec3::new(1.0, 1.0, 0.0));
