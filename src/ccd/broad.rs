@@ -11,8 +11,8 @@
 //! against themselves or each other in parallel; so does the static mode
 //! ([`overlapping_triangle_pairs`], [`focused_triangle_pairs`]), and the static
 //! self-intersection check uses that tree directly ([`crate::intersections`]). The older
-//! median-split [`Bvh`] stays public: the integration
-//! tests' reference self-intersection check is built on it.
+//! median-split [`Bvh`] stays public: the integration tests' reference self-intersection
+//! check is built on it.
 
 use glam::DVec3;
 use rayon::prelude::*;

@@ -7,8 +7,10 @@
 //! so the inflation commutes with the minimum and maximum). Which elements that do not touch
 //! the focus may meet those that do is decided on [`Occupancy`] grids sharing one frame, from
 //! the grid cells of each vertex box, found once: a few byte comparisons per element instead
-//! of a box of its corners. Pairs come out as integer keys (first id in the high bits), which
-//! a radix sort puts in the canonical order.
+//! of a box of its corners. A pair whose boxes overlap is kept only if its elements' extents
+//! along the face diagonals overlap too ([`DiagonalBox`], computed per element from its
+//! corners as [`SweptMesh::swept_diagonal`] does). Pairs come out as integer keys (first id
+//! in the high bits), which a radix sort puts in the canonical order.
 //!
 //! [`focused_candidates`]: crate::ccd::broad::focused_candidates
 
@@ -84,8 +86,9 @@ impl SortedCandidates {
 }
 
 /// The vertex-face and edge-edge pairs of `mesh` whose swept boxes, inflated by `margin`,
-/// overlap, and their diagonal extents too, sharing no vertex, with a moving vertex and (with a `focus`) a vertex in the
-/// focus: [`focused_candidates`] with `keep_static` false, sorted.
+/// overlap, and their diagonal extents too, sharing no vertex, with a moving vertex and
+/// (with a `focus`) a vertex in the focus: [`focused_candidates`] with `keep_static` false,
+/// sorted.
 ///
 /// [`focused_candidates`]: crate::ccd::broad::focused_candidates
 pub fn sorted_candidates(
