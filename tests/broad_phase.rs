@@ -57,12 +57,26 @@ fn swept_box(mesh: &SweptMesh<'_>, ids: &[u32], margin: f64) -> Aabb {
     Aabb::of_points(ids.iter().flat_map(ends)).inflated(margin)
 }
 
-/// Whether the elements `a` and `b` may meet: their boxes (inflated by `margin`) overlap,
-/// and so do their diagonal extents (the broad phase's second test).
+/// The two bounds the broad phase tests for the element with vertices `ids`: its box and
+/// its diagonal extents, both grown for `margin`.
+fn swept_bounds(mesh: &SweptMesh<'_>, ids: &[u32], margin: f64) -> (Aabb, DiagonalBox) {
+    (
+        swept_box(mesh, ids, margin),
+        mesh.swept_diagonal(ids, margin),
+    )
+}
+
+/// Whether two elements with these [`swept_bounds`] may meet: both bounds overlap.
+fn bounds_meet((a, ad): &(Aabb, DiagonalBox), (b, bd): &(Aabb, DiagonalBox)) -> bool {
+    a.overlaps(b) && ad.overlaps(bd)
+}
+
+/// Whether the elements `a` and `b` may meet ([`bounds_meet`]).
 fn may_meet(mesh: &SweptMesh<'_>, a: &[u32], b: &[u32], margin: f64) -> bool {
-    let diagonal = |ids: &[u32]| mesh.swept_diagonal(ids, margin);
-    swept_box(mesh, a, margin).overlaps(&swept_box(mesh, b, margin))
-        && diagonal(a).overlaps(&diagonal(b))
+    bounds_meet(
+        &swept_bounds(mesh, a, margin),
+        &swept_bounds(mesh, b, margin),
+    )
 }
 
 /// Whether one of the vertices `ids` moves.
@@ -262,15 +276,7 @@ fn every_colliding_simulation_pair_is_a_candidate() {
 /// The pairs of `mesh` with a vertex in `focus` and a moving vertex that may meet (boxes
 /// and diagonal extents overlap), by testing every focus element against every element.
 fn brute_force_focused(mesh: &SweptMesh<'_>, margin: f64, focus: &[bool]) -> Candidates {
-    let bounds = |ids: &[u32]| {
-        (
-            swept_box(mesh, ids, margin),
-            mesh.swept_diagonal(ids, margin),
-        )
-    };
-    let meet = |(a, ad): &(Aabb, DiagonalBox), (b, bd): &(Aabb, DiagonalBox)| {
-        a.overlaps(b) && ad.overlaps(bd)
-    };
+    let bounds = |ids: &[u32]| swept_bounds(mesh, ids, margin);
     let moves = |ids: &[u32]| any_moves(mesh, ids);
     let touches = |ids: &[u32]| ids.iter().any(|&v| focus[v as usize]);
     let tri_boxes: Vec<_> = mesh.triangles.iter().map(|t| bounds(t)).collect();
@@ -285,7 +291,7 @@ fn brute_force_focused(mesh: &SweptMesh<'_>, margin: f64, focus: &[bool]) -> Can
                 .filter_map(move |(t, tri)| {
                     let ids = [v, tri[0], tri[1], tri[2]];
                     let keep = touches(&ids) && moves(&ids) && !tri.contains(&v);
-                    (keep && meet(&vb, &tri_boxes[t])).then_some([v, t as u32])
+                    (keep && bounds_meet(&vb, &tri_boxes[t])).then_some([v, t as u32])
                 })
         })
         .collect();
@@ -299,7 +305,7 @@ fn brute_force_focused(mesh: &SweptMesh<'_>, margin: f64, focus: &[bool]) -> Can
             mesh.edges.iter().enumerate().filter_map(move |(b, eb)| {
                 let ids = [ea[0], ea[1], eb[0], eb[1]];
                 let keep = moves(&ids) && !shares_vertex(&ea, eb);
-                let overlap = keep && meet(&edge_boxes[a as usize], &edge_boxes[b]);
+                let overlap = keep && bounds_meet(&edge_boxes[a as usize], &edge_boxes[b]);
                 overlap.then_some([a.min(b as u32), a.max(b as u32)])
             })
         })
