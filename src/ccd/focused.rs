@@ -171,10 +171,12 @@ impl<'m> VertexBoxes<'m> {
     }
 }
 
-/// Some elements of one kind in a box tree, their ids, boxes, diagonal extents and moving
-/// flags stored in the tree's leaf order.
-struct Side {
+/// Some elements of one kind (`K` vertices each) in a box tree, their ids, vertices, boxes,
+/// diagonal extents and moving flags stored in the tree's leaf order (so a pair test reads
+/// memory near the last one's rather than the mesh's element lists).
+struct Side<const K: usize> {
     ids: Vec<u32>,
+    corners: Vec<[u32; K]>,
     boxes: Vec<Aabb>,
     diagonals: Vec<DiagonalBox>,
     moves: Vec<bool>,
@@ -183,19 +185,25 @@ struct Side {
 
 /// One element of a [`Side`], as a pair test sees it.
 #[derive(Clone, Copy)]
-struct Item<'s> {
+struct Item<'s, const K: usize> {
     id: u32,
+    corners: &'s [u32; K],
     bounds: &'s Aabb,
     diagonal: &'s DiagonalBox,
     moves: bool,
 }
 
-impl Item<'_> {
-    /// Whether the two elements' boxes and diagonal extents both overlap: they may come
-    /// within the margin of each other.
+impl<const K: usize> Item<'_, K> {
+    /// Whether the pair of this element and `other` is one the sweep needs: no shared vertex,
+    /// one of them moving, and boxes and diagonal extents that both overlap (they may come
+    /// within the margin of each other). Most pairs the traversal reports are neighbours in
+    /// the mesh, so the shared vertex is tested first.
     #[inline]
-    fn may_meet(&self, other: &Self) -> bool {
-        self.bounds.overlaps(other.bounds) && diagonals_overlap(self.diagonal, other.diagonal)
+    fn pairs_with<const L: usize>(&self, other: &Item<'_, L>) -> bool {
+        !shares_vertex(self.corners, other.corners)
+            && (self.moves || other.moves)
+            && self.bounds.overlaps(other.bounds)
+            && diagonals_overlap(self.diagonal, other.diagonal)
     }
 }
 
@@ -207,9 +215,9 @@ fn diagonals_overlap(a: &DiagonalBox, b: &DiagonalBox) -> bool {
     a.overlaps(b)
 }
 
-impl Side {
+impl<const K: usize> Side<K> {
     /// The elements `ids`, element `i` having the vertices `corners(i)`.
-    fn new<const K: usize>(
+    fn new(
         vertices: &VertexBoxes<'_>,
         ids: Vec<u32>,
         corners: impl Fn(u32) -> [u32; K] + Sync,
@@ -218,21 +226,23 @@ impl Side {
         let tree = BoxTree::build(&boxes);
         let in_leaf_order = |k: &u32| ids[*k as usize];
         let ids: Vec<u32> = tree.order().par_iter().map(in_leaf_order).collect();
+        let corners: Vec<[u32; K]> = ids.par_iter().map(|&i| corners(i)).collect();
         let boxes = tree
             .order()
             .par_iter()
             .map(|&k| boxes[k as usize])
             .collect();
-        let moves = ids
+        let moves = corners
             .par_iter()
-            .map(|&i| vertices.flags(corners(i)) & MOVES != 0)
+            .map(|&c| vertices.flags(c) & MOVES != 0)
             .collect();
-        let diagonals = ids
+        let diagonals = corners
             .par_iter()
-            .map(|&i| vertices.diagonal_of(corners(i)))
+            .map(|&c| vertices.diagonal_of(c))
             .collect();
         Self {
             ids,
+            corners,
             boxes,
             diagonals,
             moves,
@@ -242,10 +252,11 @@ impl Side {
 
     /// The element at tree position `k`.
     #[inline]
-    fn item(&self, k: u32) -> Item<'_> {
+    fn item(&self, k: u32) -> Item<'_, K> {
         let k = k as usize;
         Item {
             id: self.ids[k],
+            corners: &self.corners[k],
             bounds: &self.boxes[k],
             diagonal: &self.diagonals[k],
             moves: self.moves[k],
@@ -262,9 +273,9 @@ impl Side {
 /// vertex in the focus, but boxes that may meet a near element they can pair with: vertices
 /// near triangles, triangles near vertices, edges near edges).
 struct ElementSets {
-    vertices: Side,
-    triangles: Side,
-    edges: Side,
+    vertices: Side<1>,
+    triangles: Side<3>,
+    edges: Side<2>,
 }
 
 impl ElementSets {
@@ -373,17 +384,26 @@ impl FarGrids {
     /// The grids of `near`. The vertices' cells (which need only the frame) are found while
     /// the grids are filled.
     fn new(vertices: &VertexBoxes<'_>, near: &ElementSets) -> Self {
-        let bounds = [&near.vertices, &near.triangles, &near.edges]
-            .iter()
-            .flat_map(|side| side.boxes())
-            .fold(Aabb::EMPTY, |u, b| u.union(b));
-        let grid = |side: &Side| Occupancy::over(bounds, side.boxes());
+        let bounds = [
+            near.vertices.boxes(),
+            near.triangles.boxes(),
+            near.edges.boxes(),
+        ]
+        .iter()
+        .flat_map(|boxes| boxes.iter())
+        .fold(Aabb::EMPTY, |u, b| u.union(b));
+        let grid = |boxes: &[Aabb]| Occupancy::over(bounds, boxes);
         let frame = Occupancy::over(bounds, &[]);
         let (((near_vertices, near_triangles), near_edges), words) = rayon::join(
             || {
                 rayon::join(
-                    || rayon::join(|| grid(&near.vertices), || grid(&near.triangles)),
-                    || grid(&near.edges),
+                    || {
+                        rayon::join(
+                            || grid(near.vertices.boxes()),
+                            || grid(near.triangles.boxes()),
+                        )
+                    },
+                    || grid(near.edges.boxes()),
                 )
             },
             || vertex_words(vertices, &frame),
@@ -460,36 +480,43 @@ fn id_bits(count: usize) -> u32 {
     usize::BITS - count.saturating_sub(1).leading_zeros()
 }
 
-/// The overlapping item pairs of `a` against `b` (`None`: `a` against itself, each unordered
-/// pair once) that `key` keeps, as keys, one list per parallel task.
-fn overlapping_keys(
-    a: &Side,
-    b: Option<&Side>,
-    key: impl Fn(Item<'_>, Item<'_>) -> Option<u64> + Sync,
+/// The overlapping item pairs of `a` against `b` that `key` keeps, as keys, one list per
+/// parallel task.
+fn overlapping_keys<const K: usize, const L: usize>(
+    a: &Side<K>,
+    b: &Side<L>,
+    key: impl Fn(Item<'_, K>, Item<'_, L>) -> Option<u64> + Sync,
 ) -> Vec<Vec<u64>> {
     let keep = |out: &mut Vec<u64>, x, y| out.extend(key(x, y));
-    match b {
-        None => a
-            .tree
-            .self_overlaps(Vec::new, |out, i, j| keep(out, a.item(i), a.item(j))),
-        Some(b) => a.tree.cross_overlaps(&b.tree, Vec::new, |out, i, j| {
-            keep(out, a.item(i), b.item(j))
-        }),
-    }
+    a.tree.cross_overlaps(&b.tree, Vec::new, |out, i, j| {
+        keep(out, a.item(i), b.item(j))
+    })
+}
+
+/// The overlapping item pairs of `side` against itself, each unordered pair once, that `key`
+/// keeps, as keys, one list per parallel task.
+fn self_overlapping_keys<const K: usize>(
+    side: &Side<K>,
+    key: impl Fn(Item<'_, K>, Item<'_, K>) -> Option<u64> + Sync,
+) -> Vec<Vec<u64>> {
+    side.tree.self_overlaps(Vec::new, |out, i, j| {
+        out.extend(key(side.item(i), side.item(j)))
+    })
 }
 
 /// The vertex-face pairs: near vertices against near and far triangles, far vertices against
 /// near triangles.
 fn vertex_face_pairs(mesh: &SweptMesh<'_>, near: &ElementSets, far: &ElementSets) -> KeyList {
     let shift = id_bits(mesh.triangles.len());
-    let key = |vertex: Item<'_>, triangle: Item<'_>| {
+    let key = |vertex: Item<'_, 1>, triangle: Item<'_, 3>| {
         let (v, t) = (vertex.id, triangle.id);
-        let fresh = (vertex.moves || triangle.moves) && !mesh.triangles[t as usize].contains(&v);
-        (fresh && vertex.may_meet(&triangle)).then_some((u64::from(v) << shift) | u64::from(t))
+        vertex
+            .pairs_with(&triangle)
+            .then_some((u64::from(v) << shift) | u64::from(t))
     };
-    let mut chunks = overlapping_keys(&near.vertices, Some(&near.triangles), key);
-    chunks.extend(overlapping_keys(&near.vertices, Some(&far.triangles), key));
-    chunks.extend(overlapping_keys(&far.vertices, Some(&near.triangles), key));
+    let mut chunks = overlapping_keys(&near.vertices, &near.triangles, key);
+    chunks.extend(overlapping_keys(&near.vertices, &far.triangles, key));
+    chunks.extend(overlapping_keys(&far.vertices, &near.triangles, key));
     let bits = shift + id_bits(mesh.start.len());
     KeyList {
         keys: sort_chunks(&chunks, bits),
@@ -500,15 +527,15 @@ fn vertex_face_pairs(mesh: &SweptMesh<'_>, near: &ElementSets, far: &ElementSets
 /// The edge-edge pairs: near edges against each other and against far edges.
 fn edge_edge_pairs(mesh: &SweptMesh<'_>, near: &ElementSets, far: &ElementSets) -> KeyList {
     let shift = id_bits(mesh.edges.len());
-    let key = |first: Item<'_>, second: Item<'_>| {
+    let key = |first: Item<'_, 2>, second: Item<'_, 2>| {
         let (a, b) = (first.id, second.id);
-        let (ea, eb) = (mesh.edges[a as usize], mesh.edges[b as usize]);
-        let fresh = (first.moves || second.moves) && !shares_vertex(&ea, &eb);
         let (lo, hi) = (a.min(b), a.max(b));
-        (fresh && first.may_meet(&second)).then_some((u64::from(lo) << shift) | u64::from(hi))
+        first
+            .pairs_with(&second)
+            .then_some((u64::from(lo) << shift) | u64::from(hi))
     };
-    let mut chunks = overlapping_keys(&near.edges, None, key);
-    chunks.extend(overlapping_keys(&near.edges, Some(&far.edges), key));
+    let mut chunks = self_overlapping_keys(&near.edges, key);
+    chunks.extend(overlapping_keys(&near.edges, &far.edges, key));
     KeyList {
         keys: sort_chunks(&chunks, 2 * shift),
         shift,
