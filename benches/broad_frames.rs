@@ -191,6 +191,7 @@ fn main() {
                 triangles: &triangles,
                 edges: &edges,
                 incidence: incidence.as_ref(),
+                layout: None,
             };
             let focus = case.focus.as_deref();
             let time = |f: &(dyn Fn() -> Vec<Pair> + Sync)| {

@@ -26,6 +26,7 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use crate::ccd::broad::{ElementIncidence, SweptMesh, triangle_edges};
+use crate::ccd::laid_out::BroadLayout;
 use crate::deformer::EvaluationReport;
 use crate::error::{Error, Result};
 use crate::intersections::{SelfIntersectionChecker, faces_intersect};
@@ -109,6 +110,8 @@ pub struct CollisionResolver {
     edges: Vec<[u32; 2]>,
     /// The triangles and edges at each welded vertex, for the focused broad phases.
     incidence: ElementIncidence,
+    /// The broad phase's hierarchies, laid out once from the rest pose.
+    layout: BroadLayout,
     rest: RestOverlaps,
     /// The exact static check, its hierarchy laid out once from the rest pose.
     checker: SelfIntersectionChecker,
@@ -146,6 +149,7 @@ impl CollisionResolver {
             slack: 1e-9 * diagonal,
         };
         let edges = triangle_edges(&topology.triangles);
+        let rest: Vec<DVec3> = topology.positions.iter().map(|p| p.as_dvec3()).collect();
         let roi = settings.mask.as_ref().map(|mask| {
             let mut inside = vec![false; topology.vertex_count()];
             for (input, &welded) in topology.weld_map.iter().enumerate() {
@@ -159,6 +163,7 @@ impl CollisionResolver {
             settings: settings.clone(),
             params,
             incidence: ElementIncidence::new(topology.vertex_count(), &topology.triangles, &edges),
+            layout: BroadLayout::new(&rest, &topology.triangles, &edges),
             edges,
             rest: RestOverlaps::new(topology),
             checker: SelfIntersectionChecker::new(topology),
@@ -401,6 +406,7 @@ impl CollisionResolver {
             triangles: &topology.triangles,
             edges: &self.edges,
             incidence: Some(&self.incidence),
+            layout: Some(&self.layout),
         };
         let rest = &self.rest;
         let verdict = |pair: &Pair| {

@@ -14,6 +14,7 @@ use deltamush::ccd::broad::{
 };
 use deltamush::ccd::diagonal::DiagonalBox;
 use deltamush::ccd::focused::sorted_candidates;
+use deltamush::ccd::laid_out::BroadLayout;
 use deltamush::ccd::narrow::{CcdOptions, edge_edge_ccd, vertex_face_ccd};
 use deltamush::settings::Settings;
 use glam::DVec3;
@@ -121,6 +122,7 @@ fn bvh_equals_brute_force_on_random_meshes() {
             triangles: &tris,
             edges: &edges,
             incidence: None,
+            layout: None,
         };
         for keep_static in [false, true] {
             let mut fast = swept_candidates(&mesh, margin, keep_static);
@@ -145,6 +147,7 @@ fn focused_candidates_are_the_pairs_touching_the_focus() {
         triangles: &tris,
         edges: &edges,
         incidence: None,
+        layout: None,
     };
     let focus: Vec<bool> = (0..start.len())
         .map(|v| v % 7 == 0 || (200..260).contains(&v))
@@ -332,6 +335,9 @@ fn sorted_candidates_equal_the_general_search_on_a_posed_character() {
     } = rig.plain_pose(0, 9.0);
     let edges = triangle_edges(&topology.triangles);
     let incidence = ElementIncidence::new(full.len(), &topology.triangles, &edges);
+    // Laid out from the rest pose, as the resolver does.
+    let rest: Vec<DVec3> = topology.positions.iter().map(|p| p.as_dvec3()).collect();
+    let layout = BroadLayout::new(&rest, &topology.triangles, &edges);
     let margin = 1e-4 * f64::from(rig.diagonal);
     // The main sweep's focus: a slab of the body; the passes move a few of its vertices.
     let height = |p: &DVec3| p.y;
@@ -354,6 +360,7 @@ fn sorted_candidates_equal_the_general_search_on_a_posed_character() {
         triangles: &topology.triangles,
         edges: &edges,
         incidence: None,
+        layout: None,
     };
     let pass = SweptMesh {
         start: &full,
@@ -380,10 +387,18 @@ fn sorted_candidates_equal_the_general_search_on_a_posed_character() {
         // The near elements gathered from the incidence instead of a scan: the same pairs.
         let gathered = SweptMesh {
             incidence: Some(&incidence),
+            layout: None,
             ..*mesh
         };
         let with_incidence = sorted_candidates(&gathered, margin, focus).to_candidates();
         assert_eq!(with_incidence, found, "{name}: with the incidence");
+        // Over the hierarchies laid out once: the same pairs.
+        let laid_out = SweptMesh {
+            layout: Some(&layout),
+            ..gathered
+        };
+        let with_layout = sorted_candidates(&laid_out, margin, focus).to_candidates();
+        assert_eq!(with_layout, found, "{name}: with the layout");
         if name.starts_with("pass") {
             let focus = focus.expect("a focus");
             assert_eq!(
@@ -445,6 +460,7 @@ fn large_far_triangles_across_the_focus_are_found() {
             triangles: &triangles,
             edges: &edges,
             incidence: None,
+            layout: None,
         };
         for margin in [0.0, 0.05] {
             let found = sorted_candidates(&mesh, margin, Some(&focus)).to_candidates();
@@ -458,6 +474,7 @@ fn large_far_triangles_across_the_focus_are_found() {
             let incidence = ElementIncidence::new(start.len(), &triangles, &edges);
             let gathered = SweptMesh {
                 incidence: Some(&incidence),
+                layout: None,
                 ..mesh
             };
             let with_incidence = sorted_candidates(&gathered, margin, Some(&focus));
@@ -466,6 +483,14 @@ fn large_far_triangles_across_the_focus_are_found() {
                 expected,
                 "seed {seed}: incidence"
             );
+            // Laid out from the start positions (any pose gives a valid layout).
+            let layout = BroadLayout::new(&start, &triangles, &edges);
+            let laid_out = SweptMesh {
+                layout: Some(&layout),
+                ..mesh
+            };
+            let with_layout = sorted_candidates(&laid_out, margin, Some(&focus));
+            assert_eq!(with_layout.to_candidates(), expected, "seed {seed}: layout");
         }
     }
 }

@@ -322,6 +322,7 @@ impl SlidingSheets {
             triangles: &self.topology.triangles,
             edges: &self.edges,
             incidence: None,
+            layout: None,
         }
     }
 }

@@ -166,11 +166,16 @@ impl Marks {
     /// or child `j` of `b` marked.
     #[inline(always)]
     fn child_pairs(&self, level: u32, a: u32, b: u32) -> u32 {
-        let mark = |node: u32| match self.levels.get(level as usize) {
-            Some(nodes) => nodes[node as usize],
+        marked_child_pairs(self.node(level, a), self.node(level, b))
+    }
+
+    /// The marks of node `index` of `level` (above the root: of the node holding the root).
+    #[inline(always)]
+    fn node(&self, level: u32, index: u32) -> u8 {
+        match self.levels.get(level as usize) {
+            Some(nodes) => nodes[index as usize],
             None => self.above_root,
-        };
-        marked_child_pairs(mark(a), mark(b))
+        }
     }
 }
 
@@ -385,6 +390,22 @@ impl BoxTree {
         }
         let above_root = levels.last().map_or(0, |root| u8::from(root[0] != 0));
         Marks { levels, above_root }
+    }
+
+    /// The pairs of [`BoxTree::cross_overlaps`] whose item of this tree is marked in `marks`
+    /// or whose item of `other` is marked in `other_marks` (each made by [`BoxTree::marks`]
+    /// on its tree); subtrees without a marked item are only descended against marked ones.
+    pub fn marked_cross_overlaps<A: Send>(
+        &self,
+        other: &Self,
+        (marks, other_marks): (&Marks, &Marks),
+        new: impl Fn() -> A + Sync + Send,
+        visit: impl Fn(&mut A, u32, u32) + Sync + Send,
+    ) -> Vec<A> {
+        let allowed = |level: u32, a: u32, b: u32| {
+            marked_child_pairs(marks.node(level, a), other_marks.node(level, b))
+        };
+        self.overlaps(other, false, &allowed, new, visit)
     }
 
     /// For every position `i` of this tree and `j` of `other` whose item boxes overlap, calls
@@ -707,6 +728,34 @@ mod tests {
                 expected,
                 "marked, n = {n}"
             );
+        }
+    }
+
+    #[test]
+    fn marked_cross_overlaps_equal_brute_force() {
+        // Trees of different heights, marks on either side or both.
+        for (n, m) in [(0, 5), (1, 1), (5, 100), (100, 7), (2000, 300), (300, 2000)] {
+            let (a, b) = (boxes(n, 5 + n as u64), boxes(m, 50 + m as u64));
+            let (ta, tb) = (BoxTree::build(&a), BoxTree::build(&b));
+            for (ma, mb) in [(3, 1000), (1000, 5), (7, 11)] {
+                let marked_a = |id: u32| id % ma == 1;
+                let marked_b = |id: u32| id % mb == 2;
+                let marks_a = ta.marks(|k| marked_a(ta.order[k]));
+                let marks_b = tb.marks(|k| marked_b(tb.order[k]));
+                let found = ta.marked_cross_overlaps(&tb, (&marks_a, &marks_b), Vec::new, {
+                    |out: &mut Vec<[u32; 2]>, i, j| out.push([i, j])
+                });
+                let expected: Vec<[u32; 2]> = brute(&a, &b, false)
+                    .into_iter()
+                    .filter(|&[i, j]| marked_a(i) || marked_b(j))
+                    .collect();
+                assert!(n * m < 10_000 || !expected.is_empty(), "{n} x {m}: none");
+                assert_eq!(
+                    pairs_of(found, &ta, &tb, false),
+                    expected,
+                    "{n} x {m}, {ma} {mb}"
+                );
+            }
         }
     }
 

@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use crate::ccd::box_tree::BoxTree;
 use crate::ccd::diagonal::DiagonalBox;
 use crate::ccd::focus::FocusSplit;
+use crate::ccd::laid_out::BroadLayout;
 use crate::ccd::occupancy::Occupancy;
 use crate::csr::{Csr, csr};
 
@@ -264,6 +265,10 @@ pub struct SweptMesh<'a> {
     /// triangles and edges): a focused broad phase then lists the elements around its focus
     /// without scanning the whole mesh.
     pub incidence: Option<&'a ElementIncidence>,
+    /// Hierarchies laid out once for these elements, if made ([`BroadLayout::new`]): the
+    /// sweep's broad phase then refits them instead of building trees of the elements
+    /// around its focus.
+    pub layout: Option<&'a BroadLayout>,
 }
 
 /// For every vertex, the triangles and the edges it is a corner of (ascending ids).
@@ -346,6 +351,7 @@ impl<'a> SweptMesh<'a> {
             triangles,
             edges: &[],
             incidence: None,
+            layout: None,
         }
     }
 
@@ -743,6 +749,7 @@ mod tests {
             triangles: &triangles,
             edges: &edges,
             incidence: None,
+            layout: None,
         };
         let found = swept_candidates(&mesh, 0.0, false);
         assert_eq!(found.vertex_face, vec![[0, 0]]);

@@ -20,14 +20,15 @@ use rayon::prelude::*;
 use crate::ccd::box_tree::BoxTree;
 use crate::ccd::broad::{Aabb, Candidates, SweptMesh, shares_vertex};
 use crate::ccd::diagonal::DiagonalBox;
+use crate::ccd::laid_out::laid_out_candidates;
 use crate::ccd::occupancy::{CELLS_ABOVE, Occupancy};
 use crate::ccd::radix::sort_chunks;
 
 /// Flag of a vertex in the focus, or of an element with such a vertex.
-const FOCUS: u8 = 1;
+pub(crate) const FOCUS: u8 = 1;
 
 /// Flag of a moving vertex, or of an element with one.
-const MOVES: u8 = 2;
+pub(crate) const MOVES: u8 = 2;
 
 /// The near elements are gathered from the mesh's incidence when the focus holds at most
 /// this fraction (its inverse) of the vertices, else found by a scan of every element.
@@ -97,6 +98,10 @@ pub fn sorted_candidates(
     focus: Option<&[bool]>,
 ) -> SortedCandidates {
     let vertices = VertexBoxes::new(mesh, margin, focus);
+    if let Some(layout) = mesh.layout {
+        assert!(layout.fits(mesh), "the broad layout of another mesh");
+        return laid_out_candidates(mesh, layout, &vertices);
+    }
     let near = ElementSets::near(mesh, &vertices);
     let far = ElementSets::far(mesh, &vertices, &near, focus.is_none());
     let (vertex_face, edge_edge) = rayon::join(
@@ -111,7 +116,7 @@ pub fn sorted_candidates(
 
 /// The flags of every vertex, and its swept box on demand (computed the same way each time,
 /// so every element's box is the same bits wherever it is taken).
-struct VertexBoxes<'m> {
+pub(crate) struct VertexBoxes<'m> {
     start: &'m [DVec3],
     end: &'m [DVec3],
     margin: f64,
@@ -138,7 +143,7 @@ impl<'m> VertexBoxes<'m> {
 
     /// The swept box of vertex `v`, inflated by the margin.
     #[inline]
-    fn vertex(&self, v: u32) -> Aabb {
+    pub(crate) fn vertex(&self, v: u32) -> Aabb {
         let (s, e) = (self.start[v as usize], self.end[v as usize]);
         Aabb {
             min: s.min(e),
@@ -147,9 +152,22 @@ impl<'m> VertexBoxes<'m> {
         .inflated(self.margin)
     }
 
+    /// The diagonal extents swept by vertex `v`, grown for the margin (an element's are the
+    /// union of its vertices', bit for bit: the rounding is monotone).
+    #[inline]
+    pub(crate) fn vertex_diagonal(&self, v: u32) -> DiagonalBox {
+        let (s, e) = (self.start[v as usize], self.end[v as usize]);
+        DiagonalBox::of_points([s, e]).inflated(self.margin)
+    }
+
+    /// The number of vertices.
+    pub(crate) fn len(&self) -> usize {
+        self.flags.len()
+    }
+
     /// The box of an element with vertices `ids`.
     #[inline]
-    fn of<const K: usize>(&self, ids: [u32; K]) -> Aabb {
+    pub(crate) fn of<const K: usize>(&self, ids: [u32; K]) -> Aabb {
         ids.iter()
             .fold(Aabb::EMPTY, |b, &v| b.union(&self.vertex(v)))
     }
@@ -157,7 +175,7 @@ impl<'m> VertexBoxes<'m> {
     /// The diagonal extents swept by an element with vertices `ids`, grown for the margin
     /// (the same bits as [`SweptMesh::swept_diagonal`]).
     #[inline]
-    fn diagonal_of<const K: usize>(&self, ids: [u32; K]) -> DiagonalBox {
+    pub(crate) fn diagonal_of<const K: usize>(&self, ids: [u32; K]) -> DiagonalBox {
         let points = ids
             .iter()
             .flat_map(|&v| [self.start[v as usize], self.end[v as usize]]);
@@ -166,7 +184,7 @@ impl<'m> VertexBoxes<'m> {
 
     /// The flags of an element with vertices `ids`.
     #[inline]
-    fn flags<const K: usize>(&self, ids: [u32; K]) -> u8 {
+    pub(crate) fn flags<const K: usize>(&self, ids: [u32; K]) -> u8 {
         ids.iter().fold(0, |f, &v| f | self.flags[v as usize])
     }
 }
@@ -476,7 +494,7 @@ fn flagged_ids(count: u32, flagged: impl Fn(u32) -> bool + Sync) -> Vec<u32> {
 }
 
 /// Bits needed for the ids `0..count`.
-fn id_bits(count: usize) -> u32 {
+pub(crate) fn id_bits(count: usize) -> u32 {
     usize::BITS - count.saturating_sub(1).leading_zeros()
 }
 

@@ -33,6 +33,7 @@ pub mod broad;
 pub mod diagonal;
 pub mod focus;
 pub mod focused;
+pub mod laid_out;
 pub mod morton;
 pub mod narrow;
 pub mod occupancy;

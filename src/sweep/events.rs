@@ -1091,6 +1091,7 @@ mod tests {
             triangles: &[],
             edges: &[],
             incidence: None,
+            layout: None,
         };
         let pair = |vertices| Pair {
             kind: CollisionKind::VertexFace,

@@ -33,6 +33,7 @@ impl SceneFrames {
             triangles: &self.triangles,
             edges,
             incidence: None,
+            layout: None,
         }
     }
 }
