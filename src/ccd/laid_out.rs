@@ -71,10 +71,19 @@ impl BroadLayout {
     /// kept), `triangles` and `edges`.
     pub fn new(rest: &[DVec3], triangles: &[[u32; 3]], edges: &[[u32; 2]]) -> Self {
         let vertices: Vec<[u32; 1]> = (0..rest.len() as u32).map(|v| [v]).collect();
+        let ((vertices, triangles), edges) = rayon::join(
+            || {
+                rayon::join(
+                    || Layout::new(rest, &vertices),
+                    || Layout::new(rest, triangles),
+                )
+            },
+            || Layout::new(rest, edges),
+        );
         Self {
-            vertices: Layout::new(rest, &vertices),
-            triangles: Layout::new(rest, triangles),
-            edges: Layout::new(rest, edges),
+            vertices,
+            triangles,
+            edges,
         }
     }
 
