@@ -11,6 +11,9 @@
 //! (files `*.bin`: vertex count u64, margin f64, start then end positions as f64 triples, one
 //! focus byte per vertex, 2 meaning no focus; all little-endian).
 //!
+//! `DM_BROAD_LAYOUT=1` gives the mesh the [`BroadLayout`] of its rest pose, as the resolver
+//! does (the new search then runs over the trees laid out once; implies the incidence).
+//!
 //! `DM_BROAD_INCIDENCE=1` gives the mesh its [`ElementIncidence`], as the sweep does (the
 //! focused search then gathers the elements around a small focus instead of scanning).
 //!
@@ -27,6 +30,7 @@ use std::time::Instant;
 use deltamush::ccd::broad::{
     ElementIncidence, SweptMesh, focused_candidates, swept_candidates, triangle_edges,
 };
+use deltamush::ccd::laid_out::BroadLayout;
 use deltamush::intersections::intersecting_face_pairs;
 use deltamush::settings::Settings;
 use deltamush::sweep::pairs::{Pair, candidate_pairs};
@@ -173,8 +177,12 @@ fn main() {
     let new_only = std::env::var("DM_BROAD_NEW_ONLY").is_ok();
     let triangles = rig.plain.topology().triangles.clone();
     let edges = triangle_edges(&triangles);
-    let incidence = std::env::var("DM_BROAD_INCIDENCE")
-        .is_ok()
+    let layout = std::env::var("DM_BROAD_LAYOUT").is_ok().then(|| {
+        let topology = rig.plain.topology();
+        let rest: Vec<DVec3> = topology.positions.iter().map(|p| p.as_dvec3()).collect();
+        BroadLayout::new(&rest, &triangles, &edges)
+    });
+    let incidence = (std::env::var("DM_BROAD_INCIDENCE").is_ok() || layout.is_some())
         .then(|| ElementIncidence::new(rig.plain.topology().vertex_count(), &triangles, &edges));
     println!("{file}, candidate_pairs, medians of {runs} alternating runs, milliseconds");
     println!("| case | threads | focus | moving | candidates | old | new | new / old |");
@@ -191,7 +199,7 @@ fn main() {
                 triangles: &triangles,
                 edges: &edges,
                 incidence: incidence.as_ref(),
-                layout: None,
+                layout: layout.as_ref(),
             };
             let focus = case.focus.as_deref();
             let time = |f: &(dyn Fn() -> Vec<Pair> + Sync)| {
