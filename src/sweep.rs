@@ -141,7 +141,10 @@ impl CollisionResolver {
     /// rest mesh (excluded later), sizes buffers, converts relative settings to distances.
     pub fn new(topology: &Topology, settings: &CollisionSettings) -> Result<Self> {
         validate(topology, settings)?;
-        let diagonal = rest_diagonal(topology);
+        // The rest pose in double precision: the scale of the settings, and the layouts of
+        // the broad phase and the static check.
+        let rest: Vec<DVec3> = topology.positions.iter().map(|p| p.as_dvec3()).collect();
+        let diagonal = diagonal_of(&rest);
         let params = SweepParams {
             min_separation: settings.min_separation as f64 * diagonal,
             tolerance: (settings.ccd_tolerance * diagonal).max(f64::MIN_POSITIVE),
@@ -149,7 +152,6 @@ impl CollisionResolver {
             slack: 1e-9 * diagonal,
         };
         let edges = triangle_edges(&topology.triangles);
-        let rest: Vec<DVec3> = topology.positions.iter().map(|p| p.as_dvec3()).collect();
         let roi = settings.mask.as_ref().map(|mask| {
             let mut inside = vec![false; topology.vertex_count()];
             for (input, &welded) in topology.weld_map.iter().enumerate() {
@@ -166,7 +168,7 @@ impl CollisionResolver {
             layout: BroadLayout::new(&rest, &topology.triangles, &edges),
             edges,
             rest: RestOverlaps::new(topology),
-            checker: SelfIntersectionChecker::new(topology),
+            checker: SelfIntersectionChecker::with_layout_of(topology, &rest),
             roi,
             focus: None,
             boundary: boundary_vertices(topology),
@@ -560,11 +562,10 @@ fn boundary_vertices(topology: &Topology) -> Vec<bool> {
     on_boundary
 }
 
-/// Length of the diagonal of the rest mesh's bounding box.
-fn rest_diagonal(topology: &Topology) -> f64 {
-    let rest = topology.positions.iter().map(|p| p.as_dvec3());
-    let bounds = crate::ccd::broad::Aabb::of_points(rest);
-    if topology.positions.is_empty() {
+/// Length of the diagonal of the bounding box of `points` (0 without points).
+fn diagonal_of(points: &[DVec3]) -> f64 {
+    let bounds = crate::ccd::broad::Aabb::of_points(points.iter().copied());
+    if points.is_empty() {
         0.0
     } else {
         (bounds.max - bounds.min).length()

@@ -59,6 +59,14 @@ impl<const K: usize> Layout<K> {
         (tree, marks)
     }
 
+    /// Whether this is a layout of `elements`: as many, and the first in leaf order has the
+    /// same vertices (a cheap guard against the layout of another mesh).
+    fn fits(&self, elements: &[[u32; K]]) -> bool {
+        self.order.len() == elements.len()
+            && (self.order.first().zip(self.corners.first()))
+                .is_none_or(|(&i, corners)| elements[i as usize] == *corners)
+    }
+
     /// The element at leaf position `k`: its id and vertices.
     #[inline]
     fn at(&self, k: u32) -> (u32, [u32; K]) {
@@ -87,19 +95,12 @@ impl BroadLayout {
         }
     }
 
-    /// Whether this is a layout of `mesh`'s elements (their counts, and the vertices of the
-    /// first of each kind: a cheap guard against the layout of another mesh).
+    /// Whether this is a layout of `mesh`'s elements: their counts, and the vertices of the
+    /// first triangle and edge in leaf order (a cheap guard against another mesh's layout).
     pub fn fits(&self, mesh: &SweptMesh<'_>) -> bool {
-        let first = |layout_corners: &[u32], ids: &[u32]| layout_corners == ids;
         self.vertices.order.len() == mesh.start.len()
-            && self.triangles.order.len() == mesh.triangles.len()
-            && self.edges.order.len() == mesh.edges.len()
-            && (self.triangles.order.iter().zip(&self.triangles.corners))
-                .take(1)
-                .all(|(&t, c)| first(c, &mesh.triangles[t as usize]))
-            && (self.edges.order.iter().zip(&self.edges.corners))
-                .take(1)
-                .all(|(&e, c)| first(c, &mesh.edges[e as usize]))
+            && self.triangles.fits(mesh.triangles)
+            && self.edges.fits(mesh.edges)
     }
 }
 
