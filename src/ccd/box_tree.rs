@@ -12,7 +12,7 @@
 //! ([`BoxTree::self_overlaps`]) or another tree ([`BoxTree::cross_overlaps`]): the node pairs
 //! near the roots are expanded first, then descended in parallel.
 
-use glam::{BVec4A, Vec3A, Vec4};
+use glam::{BVec4A, Mat4, Vec3A, Vec4};
 use rayon::prelude::*;
 
 use crate::ccd::broad::Aabb;
@@ -20,6 +20,9 @@ use crate::ccd::morton::{MortonGrid, order_by_code};
 
 /// Children per node, and items per leaf: one SIMD lane each.
 pub const WIDTH: usize = 4;
+
+/// Every lane of a node, as a mask of lanes.
+const ALL_LANES: u32 = (1 << WIDTH) - 1;
 
 /// Node pairs expanded from the roots before the descent goes parallel.
 const PARALLEL_PAIRS: usize = 256;
@@ -101,6 +104,21 @@ impl Node {
             node.set(lane, b);
         }
         node
+    }
+
+    /// The node whose [`WIDTH`] children are `boxes`, by one transposition of their corners
+    /// (a refit's nodes are nearly all full: lane-by-lane stores cost several times more).
+    #[inline]
+    fn of_full(boxes: [Box32; WIDTH]) -> Self {
+        let lanes = |corner: fn(&Box32) -> Vec3A| {
+            let [a, b, c, d] = boxes.map(|b| corner(&b).extend(0.0));
+            let rows = Mat4::from_cols(a, b, c, d).transpose();
+            [rows.x_axis, rows.y_axis, rows.z_axis]
+        };
+        Self {
+            min: lanes(|b| b.min),
+            max: lanes(|b| b.max),
+        }
     }
 
     /// Sets the box of child `lane`.
@@ -530,6 +548,10 @@ fn refit_level(
         .enumerate()
         .for_each(|(i, node)| {
             let mut mask = lanes(i);
+            if mask == ALL_LANES {
+                *node = Node::of_full(std::array::from_fn(|lane| child_box(i * WIDTH + lane)));
+                return;
+            }
             while mask != 0 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;

@@ -119,22 +119,13 @@ impl<'v> VertexExtents<'v> {
     /// The extents of every vertex of `vertices` (out of line, as [`Layout::tree`]).
     #[inline(never)]
     fn new(vertices: &'v VertexBoxes<'v>) -> Self {
-        let ids = 0..vertices.len() as u32;
-        let (boxes, diagonals): (Vec<Aabb>, Vec<DiagonalBox>) = rayon::join(
-            || {
-                ids.clone()
-                    .into_par_iter()
-                    .map(|v| vertices.vertex(v))
-                    .collect()
-            },
-            || {
-                ids.clone()
-                    .into_par_iter()
-                    .map(|v| vertices.vertex_diagonal(v))
-                    .collect()
-            },
-        );
-        let boxes32 = boxes.par_iter().map(Box32::outward).collect();
+        let ((boxes, boxes32), diagonals) = (0..vertices.len() as u32)
+            .into_par_iter()
+            .map(|v| {
+                let b = vertices.vertex(v);
+                ((b, Box32::outward(&b)), vertices.vertex_diagonal(v))
+            })
+            .unzip();
         Self {
             vertices,
             boxes,
