@@ -200,11 +200,28 @@ impl Marks {
 /// The child pairs (bits `4i + j`) with child `i` marked in `a` or child `j` marked in `b`.
 #[inline(always)]
 fn marked_child_pairs(a: u8, b: u8) -> u32 {
-    // Bit i of `a` spread to the four bits 4i..4i + 4; bit j of `b` to bits j, j + 4, ...
-    let (a, b) = (u32::from(a), u32::from(b));
-    let rows = (0..WIDTH as u32).fold(0, |m, i| m | (((a >> i) & 1) * (0xF << (WIDTH as u32 * i))));
-    rows | (b * 0x1111)
+    // Bit i of `a` spread to the four bits 4i..4i + 4 (a table: `a` has four bits); bit j of
+    // `b` to bits j, j + 4, ...
+    MARKED_ROWS[usize::from(a & 0xF)] | (u32::from(b) * 0x1111)
 }
+
+/// For each set of marked children `a` of a first node (bits), the child pairs they take part
+/// in: bit `i` of `a` spread to bits `4i..4i + 4`.
+const MARKED_ROWS: [u32; 1 << WIDTH] = {
+    let mut rows = [0; 1 << WIDTH];
+    let mut a = 0;
+    while a < rows.len() {
+        let mut i = 0;
+        while i < WIDTH {
+            if a >> i & 1 != 0 {
+                rows[a] |= 0xF << (WIDTH * i);
+            }
+            i += 1;
+        }
+        a += 1;
+    }
+    rows
+};
 
 /// Two nodes on one level to descend together: `a` of the first tree, `b` of the second (or
 /// the same).
