@@ -890,4 +890,30 @@ mod tests {
         assert_eq!(round_down(0.5), 0.5);
         assert_eq!(round_up(1e300), f32::INFINITY);
     }
+
+    #[test]
+    fn full_nodes_equal_nodes_set_lane_by_lane() {
+        let boxes: Vec<Box32> = boxes(8, 5).iter().map(Box32::outward).collect();
+        for four in boxes.chunks(WIDTH) {
+            let four: [Box32; WIDTH] = four.try_into().expect("four boxes");
+            let (full, by_lanes) = (Node::of_full(four), Node::of_boxes(four));
+            for (lane, b) in four.iter().enumerate() {
+                assert_eq!(full.child(lane), *b);
+                assert_eq!(full.child(lane), by_lanes.child(lane));
+            }
+        }
+    }
+
+    #[test]
+    fn marked_child_pairs_are_the_rows_and_columns_of_marked_children() {
+        for a in 0..1u8 << WIDTH {
+            for b in 0..1u8 << WIDTH {
+                let pairs = marked_child_pairs(a, b);
+                for (i, j) in (0..WIDTH).flat_map(|i| (0..WIDTH).map(move |j| (i, j))) {
+                    let expected = a >> i & 1 != 0 || b >> j & 1 != 0;
+                    assert_eq!(pairs >> (WIDTH * i + j) & 1 != 0, expected, "{a:b} {b:b}");
+                }
+            }
+        }
+    }
 }
