@@ -121,6 +121,28 @@ impl Node {
         }
     }
 
+    /// The node whose children hold the children of `nodes` ([`WIDTH`] of them): child `i`
+    /// is the [`Node::bounds`] of `nodes[i]`, by one transposition of each bound's lanes
+    /// and three lane-wise minima or maxima.
+    #[inline]
+    fn of_children(nodes: &[Node]) -> Self {
+        let [a, b, c, d] = nodes else {
+            unreachable!("a full node has {WIDTH} children")
+        };
+        let across = |pick: fn(&Node) -> &[Vec4; 3], axis: usize, fold: fn(Vec4, Vec4) -> Vec4| {
+            let [w, x, y, z] = [a, b, c, d].map(|n| pick(n)[axis]);
+            let rows = Mat4::from_cols(w, x, y, z).transpose();
+            fold(
+                fold(rows.x_axis, rows.y_axis),
+                fold(rows.z_axis, rows.w_axis),
+            )
+        };
+        Self {
+            min: std::array::from_fn(|axis| across(|n| &n.min, axis, Vec4::min)),
+            max: std::array::from_fn(|axis| across(|n| &n.max, axis, Vec4::max)),
+        }
+    }
+
     /// Sets the box of child `lane`.
     #[inline]
     fn set(&mut self, lane: usize, b: Box32) {
@@ -541,23 +563,35 @@ fn refit_lanes(
     let Some(leaves) = levels.first_mut() else {
         return Node::EMPTY;
     };
-    refit_level(leaves, 256, |i| lanes(0, i), &item_box);
+    let full_leaf =
+        |i: usize| Node::of_full(std::array::from_fn(|lane| item_box(i * WIDTH + lane)));
+    refit_level(leaves, 256, |i| lanes(0, i), (&item_box, &full_leaf));
     for level in 1..levels.len() {
         let (below, above) = levels.split_at_mut(level);
         let below = &below[level - 1];
         let child_box = |k: usize| below[k].bounds();
-        refit_level(&mut above[0], 64, |i| lanes(level, i), &child_box);
+        let full_parent = |i: usize| Node::of_children(&below[i * WIDTH..i * WIDTH + WIDTH]);
+        refit_level(
+            &mut above[0],
+            64,
+            |i| lanes(level, i),
+            (&child_box, &full_parent),
+        );
     }
     Node::of_boxes([levels[levels.len() - 1][0].bounds()])
 }
 
 /// Sets child `lane` of node `i` of `nodes` to `child_box(WIDTH * i + lane)` for the lanes of
-/// `lanes(i)`, in parallel tasks of at least `min_len` nodes.
+/// `lanes(i)`, in parallel tasks of at least `min_len` nodes; a node whose every lane is set
+/// becomes `full_node(i)`, the same boxes made at once.
 fn refit_level(
     nodes: &mut [Node],
     min_len: usize,
     lanes: impl Fn(usize) -> u32 + Sync,
-    child_box: &(impl Fn(usize) -> Box32 + Sync),
+    (child_box, full_node): (
+        &(impl Fn(usize) -> Box32 + Sync),
+        &(impl Fn(usize) -> Node + Sync),
+    ),
 ) {
     nodes
         .par_iter_mut()
@@ -566,7 +600,7 @@ fn refit_level(
         .for_each(|(i, node)| {
             let mut mask = lanes(i);
             if mask == ALL_LANES {
-                *node = Node::of_full(std::array::from_fn(|lane| child_box(i * WIDTH + lane)));
+                *node = full_node(i);
                 return;
             }
             while mask != 0 {
@@ -901,6 +935,19 @@ mod tests {
                 assert_eq!(full.child(lane), *b);
                 assert_eq!(full.child(lane), by_lanes.child(lane));
             }
+        }
+    }
+
+    #[test]
+    fn parents_made_at_once_hold_their_childrens_bounds() {
+        let boxes: Vec<Box32> = boxes(14, 9).iter().map(Box32::outward).collect();
+        // Four children, the last two only partly filled (empty lanes hold no box).
+        let children: Vec<Node> = [&boxes[..4], &boxes[4..8], &boxes[8..11], &boxes[11..]]
+            .map(|some| Node::of_boxes(some.iter().copied()))
+            .to_vec();
+        let parent = Node::of_children(&children);
+        for (lane, child) in children.iter().enumerate() {
+            assert_eq!(parent.child(lane), child.bounds());
         }
     }
 
