@@ -167,7 +167,7 @@ impl CollisionResolver {
             incidence: ElementIncidence::new(topology.vertex_count(), &topology.triangles, &edges),
             layout: BroadLayout::new(&rest, &topology.triangles, &edges),
             edges,
-            rest: RestOverlaps::new(topology),
+            rest: RestOverlaps::new(topology, &rest),
             checker: SelfIntersectionChecker::with_layout_of(topology, &rest),
             roi,
             focus: None,

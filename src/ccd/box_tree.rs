@@ -224,7 +224,7 @@ impl Marks {
 fn marked_child_pairs(a: u8, b: u8) -> u32 {
     // Bit i of `a` spread to the four bits 4i..4i + 4 (a table: `a` has four bits); bit j of
     // `b` to bits j, j + 4, ...
-    MARKED_ROWS[usize::from(a & 0xF)] | (u32::from(b) * 0x1111)
+    MARKED_ROWS[usize::from(a) & ALL_LANES as usize] | (u32::from(b) * 0x1111)
 }
 
 /// For each set of marked children `a` of a first node (bits), the child pairs they take part
@@ -236,7 +236,7 @@ const MARKED_ROWS: [u32; 1 << WIDTH] = {
         let mut i = 0;
         while i < WIDTH {
             if a >> i & 1 != 0 {
-                rows[a] |= 0xF << (WIDTH * i);
+                rows[a] |= ALL_LANES << (WIDTH * i);
             }
             i += 1;
         }

@@ -167,7 +167,7 @@ impl<'m> VertexBoxes<'m> {
 
     /// The box of an element with vertices `ids`.
     #[inline]
-    pub(crate) fn of<const K: usize>(&self, ids: [u32; K]) -> Aabb {
+    fn of<const K: usize>(&self, ids: [u32; K]) -> Aabb {
         ids.iter()
             .fold(Aabb::EMPTY, |b, &v| b.union(&self.vertex(v)))
     }
@@ -175,7 +175,7 @@ impl<'m> VertexBoxes<'m> {
     /// The diagonal extents swept by an element with vertices `ids`, grown for the margin
     /// (the same bits as [`SweptMesh::swept_diagonal`]).
     #[inline]
-    pub(crate) fn diagonal_of<const K: usize>(&self, ids: [u32; K]) -> DiagonalBox {
+    fn diagonal_of<const K: usize>(&self, ids: [u32; K]) -> DiagonalBox {
         let points = ids
             .iter()
             .flat_map(|&v| [self.start[v as usize], self.end[v as usize]]);

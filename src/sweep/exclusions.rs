@@ -12,6 +12,8 @@
 
 use std::collections::HashSet;
 
+use glam::DVec3;
+
 use crate::intersections::intersecting_face_pairs;
 use crate::sweep::CollisionKind;
 use crate::sweep::pairs::Pair;
@@ -31,10 +33,10 @@ pub struct RestOverlaps {
 }
 
 impl RestOverlaps {
-    /// Finds the intersecting face pairs of the rest mesh of `topology`.
-    pub fn new(topology: &Topology) -> Self {
-        let rest: Vec<_> = topology.positions.iter().map(|p| p.as_dvec3()).collect();
-        let pairs = intersecting_face_pairs(topology, &rest);
+    /// Finds the intersecting face pairs of the rest mesh of `topology`, whose welded
+    /// positions in double precision are `rest`.
+    pub fn new(topology: &Topology, rest: &[DVec3]) -> Self {
+        let pairs = intersecting_face_pairs(topology, rest);
         let vertex_count = topology.vertex_count();
         let face_count = topology.face_offsets.len().saturating_sub(1);
         let corners = |f: usize| {
