@@ -4,9 +4,9 @@
 //! Vertex paths run from the mush `s_i` to the full Delta Mush result `s_i + F_i d_i`; the
 //! sweep ([`events`]) stops each vertex short of its first contact, which gives the per-vertex
 //! delta scale `a_i`. Then the quality passes ([`quality`]: delta-scale smoothing, the paper's
-//! tangential smoothing) each move towards a target through the same checked sweep, so
-//! every change of positions after the mush is a CCD-checked motion from a state free of new
-//! intersections. Pairs already intersecting in the rest mesh are excluded
+//! tangential smoothing) move towards their combined target in one further sweep, checked as
+//! the first, so every change of positions after the mush is a CCD-checked motion from a
+//! state free of new intersections. Pairs already intersecting in the rest mesh are excluded
 //! ([`exclusions`]); pairs in contact in the mush are reported and left out.
 //!
 //! [`events`]: crate::sweep::events
@@ -269,8 +269,7 @@ impl CollisionResolver {
         self.collisions.extend_from_slice(&main.events);
         if !main.events.is_empty() {
             let near = main.near_pairs;
-            self.smooth_scales(topology, (mush, full), near, scales, &mut current);
-            self.smooth_tangentially(topology, scales, &mut current);
+            self.smooth(topology, (mush, full), near, scales, &mut current);
         }
         current
     }
@@ -442,11 +441,15 @@ impl CollisionResolver {
         outcome
     }
 
-    /// Delta-scale smoothing as a checked motion from `current` (= mush + scales * delta)
-    /// towards lower scales. Every vertex stays on its segment from the mush to the full
-    /// result, so the main sweep's `near` pairs (those it did not prove apart along those
-    /// segments) with a moving vertex are all the candidates: no broad phase runs.
-    fn smooth_scales(
+    /// The quality passes as one checked motion from `current` (= mush + scales * delta):
+    /// towards the smoothed delta scales and, at the vertices at or next to a lowered scale,
+    /// on to the paper's tangential smoothing of the state those scales give. A vertex an
+    /// event stops keeps the same fraction of both. Without tangential smoothing every vertex
+    /// stays on its segment from the mush to the full result, so the main sweep's `near`
+    /// pairs (those it did not prove apart along those segments) with a moving vertex are all
+    /// the candidates and no broad phase runs; with it, the broad phase is focused on the
+    /// moving vertices.
+    fn smooth(
         &mut self,
         topology: &Topology,
         (mush, full): (&[DVec3], &[DVec3]),
@@ -454,27 +457,37 @@ impl CollisionResolver {
         scales: &mut [f64],
         current: &mut [DVec3],
     ) {
-        let iterations = self.settings.scale_smoothing_iterations;
-        if iterations == 0 {
+        let scale_iterations = self.settings.scale_smoothing_iterations;
+        let tangential_iterations = self.settings.tangential_smoothing_iterations;
+        if scale_iterations == 0 && tangential_iterations == 0 {
             return;
         }
         let clock = Instant::now();
-        let target_scales =
-            quality::smoothed_scales(topology, scales, iterations, self.focus.as_deref());
-        let target: Vec<DVec3> = (0..mush.len())
+        let focus = self.focus.as_deref();
+        let target_scales = quality::smoothed_scales(topology, scales, scale_iterations, focus);
+        let on_segments: Vec<DVec3> = (0..mush.len())
             .into_par_iter()
             .map(|v| point_at(mush[v], full[v], target_scales[v]))
             .collect();
-        let moving: Vec<bool> = (0..current.len())
-            .into_par_iter()
-            .map(|v| current[v] != target[v])
-            .collect();
-        let pairs: Vec<Pair> = near
-            .into_par_iter()
-            .filter(|pair| pair.vertices.iter().any(|&v| moving[v as usize]))
-            .collect();
-        self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
-        let pass = self.run_sweep_over(topology, current, &target, Some(pairs));
+        let (pass, target) = if tangential_iterations == 0 {
+            let pairs = moving_pairs(near, current, &on_segments);
+            self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
+            let pass = self.run_sweep_over(topology, current, &on_segments, Some(pairs));
+            (pass, on_segments)
+        } else {
+            let mut affected = quality::affected_vertices(topology, &target_scales, focus);
+            for (a, &on_boundary) in affected.iter_mut().zip(&self.boundary) {
+                *a &= !on_boundary;
+            }
+            let target = quality::tangential_target(
+                topology,
+                &on_segments,
+                &affected,
+                tangential_iterations,
+            );
+            self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
+            (self.run_pass(topology, current, &target), target)
+        };
         scales
             .par_iter_mut()
             .zip(current.par_iter_mut())
@@ -485,26 +498,19 @@ impl CollisionResolver {
             });
         self.collisions.extend_from_slice(&pass.events);
     }
+}
 
-    /// The paper's tangential smoothing near resolved regions, as a checked motion.
-    fn smooth_tangentially(&mut self, topology: &Topology, scales: &[f64], current: &mut [DVec3]) {
-        let iterations = self.settings.tangential_smoothing_iterations;
-        if iterations == 0 {
-            return;
-        }
-        let clock = Instant::now();
-        let mut affected = quality::affected_vertices(topology, scales, self.focus.as_deref());
-        for (a, &on_boundary) in affected.iter_mut().zip(&self.boundary) {
-            *a &= !on_boundary;
-        }
-        let target = quality::tangential_target(topology, current, &affected, iterations);
-        self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
-        let pass = self.run_pass(topology, current, &target);
-        current.par_iter_mut().enumerate().for_each(|(v, point)| {
-            *point = point_at(*point, target[v], pass.stop[v]);
-        });
-        self.collisions.extend_from_slice(&pass.events);
-    }
+/// The pairs of `pairs` with a vertex that moves from `current` to `target`.
+fn moving_pairs(pairs: Vec<Pair>, current: &[DVec3], target: &[DVec3]) -> Vec<Pair> {
+    let moving: Vec<bool> = current
+        .par_iter()
+        .zip(target)
+        .map(|(c, t)| c != t)
+        .collect();
+    pairs
+        .into_par_iter()
+        .filter(|pair| pair.vertices.iter().any(|&v| moving[v as usize]))
+        .collect()
 }
 
 /// Checks the collision settings against the mesh.

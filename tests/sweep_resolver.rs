@@ -79,21 +79,27 @@ fn resolve(
     (positions, report, resolver)
 }
 
-#[test]
-fn a_sheet_pushed_through_another_stops_above_it() {
+/// Two sheets 0.5 apart whose second's left side is pushed through the first while its
+/// right side stays above: topology, rest (= mush), full result, first sheet's vertex count.
+fn bent_sheets() -> (Topology, Vec<Vec3>, Vec<Vec3>, usize) {
     let (rest, indices, count_a) = two_sheets(0.5);
     let topology = topology_of(&rest, &indices);
-    // B's left side is pushed through A, its right side stays above.
-    let bent = |p: &Vec3| Vec3::new(p.x, p.y, -0.3 + 1.2 * (p.x - 0.48));
     let full: Vec<Vec3> = (0..rest.len())
         .map(|i| {
+            let p = rest[i];
             if i >= count_a {
-                bent(&rest[i])
+                Vec3::new(p.x, p.y, -0.3 + 1.2 * (p.x - 0.48))
             } else {
-                rest[i]
+                p
             }
         })
         .collect();
+    (topology, rest, full, count_a)
+}
+
+#[test]
+fn a_sheet_pushed_through_another_stops_above_it() {
+    let (topology, rest, full, count_a) = bent_sheets();
     assert!(
         !find_self_intersections(&topology, &full).is_empty(),
         "the unresolved motion intersects"
@@ -136,6 +142,35 @@ fn a_sheet_pushed_through_another_stops_above_it() {
         main.windows(2).all(|w| w[0].time <= w[1].time),
         "events in time order"
     );
+}
+
+#[test]
+fn the_quality_passes_alone_or_together_keep_the_result_free_and_only_lower_scales() {
+    let (topology, rest, full, _) = bent_sheets();
+    let run = |scale_iterations, tangential_iterations| {
+        let settings = CollisionSettings {
+            scale_smoothing_iterations: scale_iterations,
+            tangential_smoothing_iterations: tangential_iterations,
+            ..CollisionSettings::default()
+        };
+        let (out, _, resolver) = resolve(&topology, &settings, &rest, &full);
+        assert!(
+            find_self_intersections(&topology, &out).is_empty(),
+            "scale {scale_iterations}, tangential {tangential_iterations}: intersects"
+        );
+        (out, resolver.delta_scales().to_vec())
+    };
+    let (plain, main_scales) = run(0, 0);
+    let (tangential, tangential_scales) = run(0, 2);
+    // Tangential smoothing moves vertices off their segments but leaves the scales alone.
+    assert_eq!(tangential_scales, main_scales);
+    assert_ne!(tangential, plain);
+    for (scale_iterations, tangential_iterations) in [(2, 0), (2, 2)] {
+        let (out, scales) = run(scale_iterations, tangential_iterations);
+        assert!(scales.iter().zip(&main_scales).all(|(a, b)| a <= b));
+        assert!(scales.iter().zip(&main_scales).any(|(a, b)| a < b));
+        assert_ne!(out, plain);
+    }
 }
 
 #[test]
