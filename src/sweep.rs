@@ -441,14 +441,13 @@ impl CollisionResolver {
         outcome
     }
 
-    /// The quality passes as one checked motion from `current` (= mush + scales * delta):
-    /// towards the smoothed delta scales and, at the vertices at or next to a lowered scale,
-    /// on to the paper's tangential smoothing of the state those scales give. A vertex an
-    /// event stops keeps the same fraction of both. Without tangential smoothing every vertex
-    /// stays on its segment from the mush to the full result, so the main sweep's `near`
-    /// pairs (those it did not prove apart along those segments) with a moving vertex are all
-    /// the candidates and no broad phase runs; with it, the broad phase is focused on the
-    /// moving vertices.
+    /// The quality passes as one checked motion from `current` (= mush + scales * delta)
+    /// towards [`Self::quality_target`]; a vertex an event stops keeps the same fraction of
+    /// the scale change and of the move. Without tangential smoothing every vertex stays on
+    /// its segment from the mush to the full result, so the main sweep's `near` pairs (those
+    /// it did not prove apart along those segments) with a moving vertex are all the
+    /// candidates and no broad phase runs; with it, the broad phase is focused on the moving
+    /// vertices.
     fn smooth(
         &mut self,
         topology: &Topology,
@@ -457,36 +456,19 @@ impl CollisionResolver {
         scales: &mut [f64],
         current: &mut [DVec3],
     ) {
-        let scale_iterations = self.settings.scale_smoothing_iterations;
-        let tangential_iterations = self.settings.tangential_smoothing_iterations;
-        if scale_iterations == 0 && tangential_iterations == 0 {
+        let tangential = self.settings.tangential_smoothing_iterations > 0;
+        if self.settings.scale_smoothing_iterations == 0 && !tangential {
             return;
         }
         let clock = Instant::now();
-        let focus = self.focus.as_deref();
-        let target_scales = quality::smoothed_scales(topology, scales, scale_iterations, focus);
-        let on_segments: Vec<DVec3> = (0..mush.len())
-            .into_par_iter()
-            .map(|v| point_at(mush[v], full[v], target_scales[v]))
-            .collect();
-        let (pass, target) = if tangential_iterations == 0 {
-            let pairs = moving_pairs(near, current, &on_segments);
+        let (target_scales, target) = self.quality_target(topology, (mush, full), scales);
+        let pass = if !tangential {
+            let pairs = moving_pairs(near, current, &target);
             self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
-            let pass = self.run_sweep_over(topology, current, &on_segments, Some(pairs));
-            (pass, on_segments)
+            self.run_sweep_over(topology, current, &target, Some(pairs))
         } else {
-            let mut affected = quality::affected_vertices(topology, &target_scales, focus);
-            for (a, &on_boundary) in affected.iter_mut().zip(&self.boundary) {
-                *a &= !on_boundary;
-            }
-            let target = quality::tangential_target(
-                topology,
-                &on_segments,
-                &affected,
-                tangential_iterations,
-            );
             self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
-            (self.run_pass(topology, current, &target), target)
+            self.run_pass(topology, current, &target)
         };
         scales
             .par_iter_mut()
@@ -497,6 +479,34 @@ impl CollisionResolver {
                 *point = point_at(*point, target[v], pass.stop[v]);
             });
         self.collisions.extend_from_slice(&pass.events);
+    }
+
+    /// The quality passes' target: the smoothed delta scales, and the positions they give,
+    /// moved on by the paper's tangential smoothing at the vertices at or next to a lowered
+    /// scale (not boundary vertices).
+    fn quality_target(
+        &self,
+        topology: &Topology,
+        (mush, full): (&[DVec3], &[DVec3]),
+        scales: &[f64],
+    ) -> (Vec<f64>, Vec<DVec3>) {
+        let focus = self.focus.as_deref();
+        let iterations = self.settings.scale_smoothing_iterations;
+        let target_scales = quality::smoothed_scales(topology, scales, iterations, focus);
+        let on_segments: Vec<DVec3> = (0..mush.len())
+            .into_par_iter()
+            .map(|v| point_at(mush[v], full[v], target_scales[v]))
+            .collect();
+        let iterations = self.settings.tangential_smoothing_iterations;
+        if iterations == 0 {
+            return (target_scales, on_segments);
+        }
+        let mut affected = quality::affected_vertices(topology, &target_scales, focus);
+        for (a, &on_boundary) in affected.iter_mut().zip(&self.boundary) {
+            *a &= !on_boundary;
+        }
+        let target = quality::tangential_target(topology, &on_segments, &affected, iterations);
+        (target_scales, target)
     }
 }
 
