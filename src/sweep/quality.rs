@@ -1,5 +1,6 @@
-//! Targets of the quality passes (the paper's section 4.3). Each target is only a goal: the
-//! resolver moves towards it with a CCD-checked sweep, so no pass can create an intersection.
+//! Targets of the quality passes (the paper's section 4.3). The targets are only a goal: the
+//! resolver moves towards both at once with one CCD-checked sweep (the tangential target
+//! taken from the state the smoothed scales give), so no pass can create an intersection.
 //!
 //! - Delta-scale smoothing: lowers the scales next to frozen vertices towards their
 //!   neighbours' so a frozen region fades out instead of creasing; scales never rise (a
