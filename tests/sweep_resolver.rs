@@ -161,15 +161,31 @@ fn the_quality_passes_alone_or_together_keep_the_result_free_and_only_lower_scal
         (out, resolver.delta_scales().to_vec())
     };
     let (plain, main_scales) = run(0, 0);
+    // Tangential smoothing moves inner vertices off their segments, never a sheet's border
+    // vertex, and leaves the scales alone.
     let (tangential, tangential_scales) = run(0, 2);
-    // Tangential smoothing moves vertices off their segments but leaves the scales alone.
     assert_eq!(tangential_scales, main_scales);
     assert_ne!(tangential, plain);
-    for (scale_iterations, tangential_iterations) in [(2, 0), (2, 2)] {
-        let (out, scales) = run(scale_iterations, tangential_iterations);
-        assert!(scales.iter().zip(&main_scales).all(|(a, b)| a <= b));
-        assert!(scales.iter().zip(&main_scales).any(|(a, b)| a < b));
-        assert_ne!(out, plain);
+    let on_border = |p: Vec3| [p.x, p.y].iter().any(|&c| c == 0.0 || c == 1.0);
+    for v in 0..rest.len() {
+        if tangential[v] != plain[v] {
+            assert!(!on_border(rest[v]), "border vertex {v} moved");
+        }
+    }
+    // Delta-scale smoothing alone keeps every vertex at mush + scale * delta (the mush is the
+    // rest pose here), and only lowers scales.
+    let (scaled, scales) = run(2, 0);
+    for v in 0..rest.len() {
+        let expected = rest[v] + (full[v] - rest[v]) * scales[v];
+        assert!((scaled[v] - expected).length() < 1e-5, "vertex {v}");
+    }
+    // Both together: the scale change and the tangential move. (This motion gives the pass
+    // no event of its own: stops short of its target are exercised on the characters.)
+    let (both, both_scales) = run(2, 2);
+    assert_ne!(both, scaled);
+    for lowered in [&scales, &both_scales] {
+        assert!(lowered.iter().zip(&main_scales).all(|(a, b)| a <= b));
+        assert!(lowered.iter().zip(&main_scales).any(|(a, b)| a < b));
     }
 }
 
