@@ -279,8 +279,8 @@ typedef struct dm_settings {
      */
     uint32_t resolve_collisions;
     /**
-     * Gap kept between colliding elements, fraction of the rest bounding-box diagonal.
-     * Default 1e-4.
+     * Gap kept between colliding elements, fraction of the rest bounding-box diagonal; the
+     * quality passes make no move shorter than it. Default 1e-4.
      */
     float min_separation;
     /**

@@ -60,7 +60,8 @@ pub struct CollisionSettings {
     /// Resolve self-intersections during evaluation. Default true.
     pub enabled: bool,
     /// Gap kept between colliding elements, as a fraction of the rest mesh's bounding-box
-    /// diagonal. Default 1e-4.
+    /// diagonal. The quality passes (delta-scale and tangential smoothing) make no move
+    /// shorter than it. Default 1e-4.
     pub min_separation: f32,
     /// CCD co-domain tolerance, as a fraction of the rest bounding-box diagonal. Default 1e-4,
     /// the default minimum separation: a time of impact is never late, and early by at most

@@ -443,7 +443,8 @@ impl CollisionResolver {
 
     /// The quality passes as one checked motion from `current` (= mush + scales * delta)
     /// towards [`Self::quality_target`]; a vertex an event stops keeps the same fraction of
-    /// the scale change and of the move. Without tangential smoothing every vertex stays on
+    /// the scale change and of the move. Moves shorter than the minimum separation are not
+    /// made ([`drop_short_moves`]). Without tangential smoothing every vertex stays on
     /// its segment from the mush to the full result, so the main sweep's `near` pairs (those
     /// it did not prove apart along those segments) with a moving vertex are all the
     /// candidates and no broad phase runs; with it, the broad phase is focused on the moving
@@ -461,7 +462,13 @@ impl CollisionResolver {
             return;
         }
         let clock = Instant::now();
-        let (target_scales, target) = self.quality_target(topology, (mush, full), scales);
+        let (mut target_scales, mut target) = self.quality_target(topology, (mush, full), scales);
+        let shortest = self.params.min_separation;
+        drop_short_moves(
+            shortest,
+            (scales, current),
+            (&mut target_scales, &mut target),
+        );
         let pass = if !tangential {
             let pairs = moving_pairs(near, current, &target);
             self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
@@ -508,6 +515,26 @@ impl CollisionResolver {
         let target = quality::tangential_target(topology, &on_segments, &affected, iterations);
         (target_scales, target)
     }
+}
+
+/// Sets the target of every vertex whose move from `current` is shorter than `shortest` back
+/// to where it is, at its scale. Such a move is below the gap the sweep keeps between
+/// surfaces, yet its vertex would cost the sweep as much as one that moves far: at
+/// MakeHuman's fists, 5,233 of the 9,469 vertices the quality target moves.
+fn drop_short_moves(
+    shortest: f64,
+    (scales, current): (&[f64], &[DVec3]),
+    (target_scales, target): (&mut [f64], &mut [DVec3]),
+) {
+    target_scales
+        .par_iter_mut()
+        .zip(target.par_iter_mut())
+        .enumerate()
+        .filter(|(v, (_, point))| (**point - current[*v]).length() < shortest)
+        .for_each(|(v, (scale, point))| {
+            *scale = scales[v];
+            *point = current[v];
+        });
 }
 
 /// The pairs of `pairs` with a vertex that moves from `current` to `target`.
@@ -585,5 +612,40 @@ fn diagonal_of(points: &[DVec3]) -> f64 {
         0.0
     } else {
         (bounds.max - bounds.min).length()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moves_shorter_than_the_separation_are_dropped_and_the_rest_kept() {
+        let current = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+        let scales = vec![1.0, 0.5, 0.25, 0.0];
+        // Moves of 0.1, exactly 0.5, 0.49 and none, against a separation of 0.5.
+        let mut target = vec![
+            DVec3::new(0.1, 0.0, 0.0),
+            DVec3::X + DVec3::Y * 0.5,
+            DVec3::Y - DVec3::Z * 0.49,
+            DVec3::Z,
+        ];
+        let mut target_scales = vec![0.9, 0.4, 0.2, 0.0];
+        let kept = (target[1], target_scales[1]);
+        drop_short_moves(0.5, (&scales, &current), (&mut target_scales, &mut target));
+        assert_eq!((target[1], target_scales[1]), kept);
+        for v in [0, 2, 3] {
+            assert_eq!(
+                (target[v], target_scales[v]),
+                (current[v], scales[v]),
+                "{v}"
+            );
+        }
+        // No separation, no move dropped.
+        let mut moved = vec![DVec3::splat(1e-300); 4];
+        let mut moved_scales = vec![0.5; 4];
+        drop_short_moves(0.0, (&scales, &current), (&mut moved_scales, &mut moved));
+        assert_eq!(moved[0], DVec3::splat(1e-300));
+        assert_eq!(moved_scales[0], 0.5);
     }
 }

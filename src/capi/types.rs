@@ -130,8 +130,8 @@ pub struct dm_settings {
     pub skinning_method: u32,
     /// Non-zero: resolve self-intersections during evaluation. Default 1.
     pub resolve_collisions: u32,
-    /// Gap kept between colliding elements, fraction of the rest bounding-box diagonal.
-    /// Default 1e-4.
+    /// Gap kept between colliding elements, fraction of the rest bounding-box diagonal; the
+    /// quality passes make no move shorter than it. Default 1e-4.
     pub min_separation: f32,
     /// CCD tolerance, fraction of the rest bounding-box diagonal. Default 1e-4 (the default
     /// minimum separation: a stopped vertex keeps a gap of one to about two separations).
