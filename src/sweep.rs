@@ -469,13 +469,11 @@ impl CollisionResolver {
             (scales, current),
             (&mut target_scales, &mut target),
         );
-        let pass = if !tangential {
-            let pairs = moving_pairs(near, current, &target);
-            self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
-            self.run_sweep_over(topology, current, &target, Some(pairs))
-        } else {
-            self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
-            self.run_pass(topology, current, &target)
+        let on_segments = (!tangential).then(|| moving_pairs(near, current, &target));
+        self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
+        let pass = match on_segments {
+            Some(pairs) => self.run_sweep_over(topology, current, &target, Some(pairs)),
+            None => self.run_pass(topology, current, &target),
         };
         scales
             .par_iter_mut()
