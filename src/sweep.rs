@@ -210,9 +210,15 @@ impl CollisionResolver {
         if !fresh.is_empty() {
             let focus = self.region_around(topology, &fresh);
             self.timings.focus_vertex_count = focus.iter().filter(|&&f| f).count();
-            let mut current =
-                self.resolve_within(topology, &mush, &full, Some(focus), &mut scales, report);
-            let left = self.new_intersections_left(topology, &full, &fresh, &current);
+            let mut current = self.resolve_within(
+                topology,
+                &mush,
+                &full,
+                Some(focus.clone()),
+                &mut scales,
+                report,
+            );
+            let left = self.new_intersections_left(topology, (&full, &fresh), &current, &focus);
             if !left.is_empty() && !self.all_in_mush(topology, &mush, &left) {
                 self.timings.widened = true;
                 self.collisions.clear();
@@ -295,15 +301,25 @@ impl CollisionResolver {
     }
 
     /// The new pairs of `current`, a state that differs from `full` (whose new pairs are
-    /// `fresh`) only at some vertices: the pairs of `fresh` between two faces none of whose
-    /// vertices moved (their triangles are as they were), and the new pairs involving a
-    /// triangle of a face with a moved vertex, found afresh.
+    /// `fresh`) only at some vertices, that the sweep over the pairs touching `focus` may have
+    /// left: the pairs of `fresh` between two faces none of whose vertices moved (their
+    /// triangles are as they were), and the new pairs, found afresh, involving a face with a
+    /// moved vertex and a vertex outside the focus.
+    ///
+    /// The rest cannot be new. Two faces not intersecting in the mush, one of them with every
+    /// vertex in the focus, have all their vertex-face and edge-edge pairs among the sweep's
+    /// candidates (each has a vertex of that face), and the sweep keeps each such pair apart
+    /// from the mush on (or holds it still where it starts in contact), the quality pass
+    /// checking every pair it moves: the faces never touch. So a new pair of `current` not
+    /// in `fresh` has two faces each with a vertex outside the focus, one of them with a moved
+    /// vertex; unless both faces intersect in the mush, which no sweep changes and
+    /// [`Self::all_in_mush`] accepts anyway.
     fn new_intersections_left(
         &mut self,
         topology: &Topology,
-        full: &[DVec3],
-        fresh: &[[u32; 2]],
+        (full, fresh): (&[DVec3], &[[u32; 2]]),
         current: &[DVec3],
+        focus: &[bool],
     ) -> Vec<[u32; 2]> {
         let clock = Instant::now();
         let moved: Vec<bool> = current.par_iter().zip(full).map(|(c, f)| c != f).collect();
@@ -313,11 +329,13 @@ impl CollisionResolver {
             .into_par_iter()
             .map(|f| corners(f).iter().any(|&v| moved[v as usize]))
             .collect();
-        // Every corner of a changed face, so each triangle of such a face is in the focus.
-        let mut changed = vec![false; current.len()];
-        for f in (0..face_count).filter(|&f| changed_face[f]) {
+        // Every corner of a changed face reaching outside the focus, so that each triangle of
+        // such a face is among those the check starts from.
+        let open = |f: usize| changed_face[f] && corners(f).iter().any(|&v| !focus[v as usize]);
+        let mut starts = vec![false; current.len()];
+        for f in (0..face_count).filter(|&f| open(f)) {
             for &v in corners(f) {
-                changed[v as usize] = true;
+                starts[v as usize] = true;
             }
         }
         let untouched = |f: u32| !changed_face[f as usize];
@@ -328,7 +346,7 @@ impl CollisionResolver {
             .collect();
         let mut near = self
             .checker
-            .intersecting_pairs_near(topology, current, &changed);
+            .intersecting_pairs_near(topology, current, &starts);
         near.retain(|p| !self.rest.contains(p));
         left.extend(near);
         left.sort_unstable();
@@ -616,6 +634,55 @@ fn diagonal_of(points: &[DVec3]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::topology::FaceList;
+
+    /// Two unit squares of two triangles each, `a` at z = 0 and `b` at z = 1 (vertices 4..8),
+    /// and the positions with `a`'s corner 2 pushed up through `b`.
+    fn square_pierced_by_a_corner() -> (Topology, Vec<DVec3>, Vec<DVec3>) {
+        let square = |z: f32| {
+            [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)].map(|(x, y)| Vec3::new(x, y, z))
+        };
+        let points: Vec<Vec3> = square(0.0).into_iter().chain(square(1.0)).collect();
+        let indices = [0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7];
+        let faces = FaceList {
+            sizes: None,
+            indices: &indices,
+        };
+        let topology = Topology::build(&points, faces, -1.0).expect("valid mesh");
+        let full: Vec<DVec3> = points.iter().map(|p| p.as_dvec3()).collect();
+        let mut current = full.clone();
+        current[2] = DVec3::new(0.8, 0.7, 2.0);
+        (topology, full, current)
+    }
+
+    #[test]
+    fn the_check_after_a_focused_sweep_looks_only_where_the_sweep_did_not() {
+        let (topology, full, current) = square_pierced_by_a_corner();
+        let mut resolver =
+            CollisionResolver::new(&topology, &CollisionSettings::default()).expect("resolver");
+        assert!(resolver.new_intersections(&topology, &full).is_empty());
+        let mut left_with = |focus: &[bool]| {
+            resolver.new_intersections_left(&topology, (&full, &[]), &current, focus)
+        };
+        // Faces with a vertex outside the focus on both sides, one of them moved: found.
+        let pierced = vec![[0, 2], [1, 2], [1, 3]];
+        assert_eq!(left_with(&[false; 8]), pierced);
+        // Face 0 (0, 1, 2) and face 2 (4, 5, 6) each with a vertex out: their pair is found.
+        let mut two_out = [true; 8];
+        two_out[1] = false;
+        two_out[5] = false;
+        assert!(left_with(&two_out).contains(&[0, 2]));
+        // Every vertex of the moved faces in the focus: the sweep checked every pair between
+        // them and any other face, so the check does not look (a state the sweep would not
+        // leave). Nor where only the unmoved faces reach outside it.
+        let mut lower_square = [false; 8];
+        lower_square[..4].fill(true);
+        assert!(left_with(&lower_square).is_empty());
+        let mut but_one = [true; 8];
+        but_one[5] = false;
+        assert!(left_with(&but_one).is_empty());
+        assert!(left_with(&[true; 8]).is_empty());
+    }
 
     #[test]
     fn moves_shorter_than_the_separation_are_dropped_and_the_rest_kept() {
