@@ -9,7 +9,9 @@
 //! time (the CCD's minimum separation keeps them short of contact), and recompute only the
 //! pairs that touch a newly frozen vertex, over the rest of the interval with frozen
 //! vertices standing still. Pairs whose four vertices are all free keep their TOI: their
-//! motion has not changed. A vertex's position at any time stays on its original segment,
+//! motion has not changed. So do pairs queued on a bound that holds however their corners
+//! stop ([`FreeBound`](crate::sweep::separation::FreeBound)): they are replanned when it
+//! comes up. A vertex's position at any time stays on its original segment,
 //! so the one broad phase covers every later motion.
 //!
 //! A pair already within the contact distance of the minimum separation at the start is
@@ -33,7 +35,7 @@ use crate::ccd::narrow::CcdOptions;
 use crate::sweep::groups::independent_groups;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
 use crate::sweep::separation::{
-    AxisProof, axis_proof, closest_points, contact_free_time_after, plane_normals, provably_apart,
+    AxisProof, axis_proof, closest_points, contact_free_bound, plane_normals, provably_apart,
 };
 use crate::sweep::{Collision, CollisionKind};
 
@@ -161,6 +163,8 @@ enum Start {
 struct Pending {
     time: f64,
     exact: bool,
+    /// A bound that holds whatever freezes ([`crate::sweep::separation::FreeBound`]).
+    holds_when_frozen: bool,
 }
 
 /// What a recomputed pair does next.
@@ -171,8 +175,9 @@ enum Plan {
     /// Nothing ever again: frozen, or apart however its vertices freeze from now on (it is
     /// no longer recomputed).
     Retired,
-    /// Apart until this global time, where its narrow phase will run.
-    Bound(f64),
+    /// Apart until global time `at`, where its narrow phase will run; `holds_when_frozen`
+    /// if that stays true whatever freezes meanwhile (no event need replan it before then).
+    Bound { at: f64, holds_when_frozen: bool },
     /// The narrow phase ran and found this conservative TOI.
     Hit(f64),
     /// The narrow phase ran and found no contact.
@@ -695,10 +700,14 @@ fn bounded_state(
     // Infinity (apart under this motion only) leaves it live without a queue entry, to be
     // tested again if a vertex freezes.
     let tried = gap.start_axes_proof(by_axes);
-    let free = contact_free_time_after(kind, start, end, gap.vector, Some(tried), contact, slack);
-    let next = (free < 1.0).then_some(Pending {
-        time: free,
+    let free = contact_free_bound(kind, start, end, gap.vector, Some(tried), contact, slack);
+    if free.time >= 1.0 && free.holds_when_frozen {
+        return Start::Apart { separation };
+    }
+    let next = (free.time < 1.0).then_some(Pending {
+        time: free.time,
         exact: false,
+        holds_when_frozen: free.holds_when_frozen,
     });
     Start::Live { separation, next }
 }
@@ -715,6 +724,9 @@ struct EventLoop<'a> {
     stamp: Vec<u32>,
     /// Pairs never to be recomputed ([`Plan::Retired`]).
     retired: Vec<bool>,
+    /// Pairs whose queued bound holds whatever freezes: an event touching them leaves
+    /// them be until it comes up.
+    steady: Vec<bool>,
     adjacency: VertexPairs,
     queue: Queue,
     /// Global time each vertex froze at (infinity = free).
@@ -746,6 +758,7 @@ impl<'a> EventLoop<'a> {
             .collect();
         let mut initial = Vec::new();
         let mut separation = vec![f64::NAN; pairs.len()];
+        let mut steady = vec![false; pairs.len()];
         for (index, start) in starts.iter().enumerate() {
             if let Start::Live {
                 separation: s,
@@ -755,6 +768,7 @@ impl<'a> EventLoop<'a> {
             {
                 separation[index] = s;
                 if let Some(next) = next {
+                    steady[index] = next.holds_when_frozen;
                     initial.push(Entry {
                         time: next.time,
                         exact: next.exact,
@@ -775,6 +789,7 @@ impl<'a> EventLoop<'a> {
             version: vec![0; count],
             stamp: vec![u32::MAX; count],
             retired: vec![false; count],
+            steady,
             queue: Queue::new(initial, parallel),
             stop: vec![f64::INFINITY; vertex_count],
             events: Vec::new(),
@@ -898,12 +913,13 @@ impl<'a> EventLoop<'a> {
     }
 
     /// Recomputes the pairs `touched` (distinct) over the motion left after `time`, their
-    /// queue entries so far made stale; retired pairs are skipped.
+    /// queue entries so far made stale; retired pairs are skipped, and so are steady ones
+    /// (their bound still holds: they are replanned when it comes up).
     fn replan_touched(&mut self, touched: &[u32], time: f64) {
         let touched: Vec<u32> = touched
             .iter()
             .copied()
-            .filter(|&index| !self.retired[index as usize])
+            .filter(|&index| !self.retired[index as usize] && !self.steady[index as usize])
             .collect();
         for &index in &touched {
             self.version[index as usize] += 1;
@@ -928,10 +944,17 @@ impl<'a> EventLoop<'a> {
 
     /// Queues what `plan` says pair `index` does next.
     fn follow(&mut self, index: u32, plan: Plan) {
+        self.steady[index as usize] = matches!(
+            plan,
+            Plan::Bound {
+                holds_when_frozen: true,
+                ..
+            }
+        );
         match plan {
             Plan::Idle => {}
             Plan::Retired => self.retired[index as usize] = true,
-            Plan::Bound(at) => self.push(index, at, false),
+            Plan::Bound { at, .. } => self.push(index, at, false),
             Plan::Hit(at) => {
                 self.queries += 1;
                 self.push(index, at, true);
@@ -968,12 +991,17 @@ impl<'a> EventLoop<'a> {
         if tried == AxisProof::Hull {
             return Plan::Retired;
         }
-        let free =
-            contact_free_time_after(pair.kind, &start, &end, p - q, Some(tried), contact, slack);
-        if free >= 1.0 {
+        let bound = contact_free_bound(pair.kind, &start, &end, p - q, Some(tried), contact, slack);
+        let free = bound.time;
+        if free >= 1.0 && bound.holds_when_frozen {
+            Plan::Retired
+        } else if free >= 1.0 {
             Plan::Idle
         } else if free * remaining >= MIN_BOUND_STEP {
-            Plan::Bound(now + free * remaining)
+            Plan::Bound {
+                at: now + free * remaining,
+                holds_when_frozen: bound.holds_when_frozen,
+            }
         } else {
             let result = pair.ccd(start, end, &options(self.params, separation));
             if result.hit {
@@ -1002,7 +1030,7 @@ impl<'a> EventLoop<'a> {
                 continue;
             }
             self.refines += 1;
-            if let Plan::Hit(at) | Plan::Bound(at) = plan {
+            if let Plan::Hit(at) | Plan::Bound { at, .. } = plan {
                 earliest_new = earliest_new.min(at);
             }
             self.follow(entry.pair, plan);

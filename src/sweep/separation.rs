@@ -221,15 +221,46 @@ pub fn contact_free_time_after(
     contact: f64,
     slack: f64,
 ) -> f64 {
+    contact_free_bound(kind, start, end, start_gap, tried, contact, slack).time
+}
+
+/// A time before which a pair provably stays apart ([`contact_free_bound`]), and whether it
+/// holds however the corners stop on their segments.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FreeBound {
+    /// The time, a fraction of the motion, as [`contact_free_time_after`] gives it.
+    pub time: f64,
+    /// Whether the time holds for every later freezing as well (each corner stopping
+    /// anywhere on its segment, at any time): the distance over the largest relative corner
+    /// travel does (a stopped corner travels less), and so does the gap along the start
+    /// direction where neither element moves away along it; the axis test at the ends
+    /// holds for this motion only.
+    pub holds_when_frozen: bool,
+}
+
+/// [`contact_free_time_after`], telling as well which bound gave the time.
+pub fn contact_free_bound(
+    kind: CollisionKind,
+    start: &[DVec3; 4],
+    end: &[DVec3; 4],
+    start_gap: DVec3,
+    tried: Option<AxisProof>,
+    contact: f64,
+    slack: f64,
+) -> FreeBound {
+    let bound = |time, holds_when_frozen| FreeBound {
+        time,
+        holds_when_frozen,
+    };
     let margin = start_gap.length() - contact - slack;
     if margin <= 0.0 {
         // No axis separates the elements by more than their distance: nothing to prove.
-        return 0.0;
+        return bound(0.0, false);
     }
     let travel: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
     let reach = relative_reach(kind, &travel);
     if reach < margin {
-        return f64::INFINITY;
+        return bound(f64::INFINITY, true);
     }
     let axis = start_gap / start_gap.length();
     let along_gap = by_split(
@@ -237,12 +268,15 @@ pub fn contact_free_time_after(
         || closing_along::<1>(axis, start, &travel),
         || closing_along::<2>(axis, start, &travel),
     );
-    let free = (margin / reach).max(along_gap.free_time(contact + slack));
+    let by_reach = margin / reach;
+    let by_gap = along_gap.free_time(contact + slack);
+    let free = by_reach.max(by_gap);
     // The axis test costs the closest points at the end: only when the bounds fall short.
     if free < 1.0 && separated_at_ends(kind, start, end, start_gap, tried, contact + slack) {
-        f64::INFINITY
+        bound(f64::INFINITY, false)
     } else {
-        free
+        let holds = by_reach >= free || (by_gap >= free && along_gap.holds_when_frozen);
+        bound(free, holds)
     }
 }
 
@@ -253,6 +287,11 @@ pub fn contact_free_time_after(
 struct AxisGap {
     start: f64,
     closing: f64,
+    /// Whether the bound holds however the corners stop on their segments: a stopped corner
+    /// rises less than its whole rise over the motion, which the closing rate already
+    /// allows for only when the first element's lowest rise is not above 0 and the
+    /// second's highest not below.
+    holds_when_frozen: bool,
 }
 
 impl AxisGap {
@@ -287,6 +326,7 @@ fn closing_along<const SPLIT: usize>(
     AxisGap {
         start: first.0 - second.1,
         closing: rise_second.1 - rise_first.0,
+        holds_when_frozen: rise_first.0 <= 0.0 && rise_second.1 >= 0.0,
     }
 }
 
@@ -664,6 +704,41 @@ mod tests {
             }
         }
         assert!(claimed > 500, "{claimed} pairs proved apart");
+    }
+
+    #[test]
+    fn a_bound_said_to_hold_when_frozen_holds_however_the_corners_stop() {
+        // Random motions; whenever the free time is said to hold for every freezing, each
+        // corner stopping at its own random time (or never) keeps the elements farther apart
+        // than the contact distance until that time, sampled along the motion.
+        let mut next = uniform_in_unit_cube_coordinates(31);
+        let contact = 0.05;
+        let mut claimed = [0usize; 2];
+        for _ in 0..3000 {
+            let start = [(); 4].map(|_| DVec3::new(next(), next(), next()));
+            let end: [DVec3; 4] =
+                std::array::from_fn(|k| start[k] + DVec3::new(next(), next(), next()) * 0.5);
+            for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
+                let (p, q) = closest_points(kind, &start);
+                let bound = contact_free_bound(kind, &start, &end, p - q, None, contact, 0.0);
+                if !bound.holds_when_frozen || bound.time == 0.0 {
+                    continue;
+                }
+                claimed[usize::from(bound.time >= 1.0)] += 1;
+                for _ in 0..20 {
+                    // A stop time per corner, some beyond the motion (never stopping).
+                    let stops = [(); 4].map(|_| next().abs() * 1.5);
+                    for step in 0..=50 {
+                        let t = step as f64 / 50.0 * bound.time.min(1.0);
+                        let x: [DVec3; 4] =
+                            std::array::from_fn(|k| start[k].lerp(end[k], t.min(stops[k])));
+                        assert!(element_distance(kind, &x) > contact, "{kind:?} t={t}");
+                    }
+                }
+            }
+        }
+        // Both kinds of claim occur: apart until a time, and apart throughout.
+        assert!(claimed.iter().all(|&n| n > 100), "{claimed:?}");
     }
 
     #[test]
