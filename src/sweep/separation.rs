@@ -204,31 +204,14 @@ pub fn contact_free_time_from(
     contact: f64,
     slack: f64,
 ) -> f64 {
-    contact_free_time_after(kind, start, end, start_gap, None, contact, slack)
-}
-
-/// [`contact_free_time_from`] for a pair whose start axes (`start_gap` and the plane normals
-/// at both ends, [`plane_normals`]) [`axis_proof`] may have tried at the same `contact` and
-/// `slack`: `tried` is what it found (short of [`AxisProof::Hull`], which needs no time),
-/// and then, of the axis test, only the direction between the closest points at the end is
-/// left to try. `None` tries them all.
-pub fn contact_free_time_after(
-    kind: CollisionKind,
-    start: &[DVec3; 4],
-    end: &[DVec3; 4],
-    start_gap: DVec3,
-    tried: Option<AxisProof>,
-    contact: f64,
-    slack: f64,
-) -> f64 {
-    contact_free_bound(kind, start, end, start_gap, tried, contact, slack).time
+    contact_free_bound(kind, start, end, start_gap, None, contact, slack).time
 }
 
 /// A time before which a pair provably stays apart ([`contact_free_bound`]), and whether it
 /// holds however the corners stop on their segments.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FreeBound {
-    /// The time, a fraction of the motion, as [`contact_free_time_after`] gives it.
+    /// The time, a fraction of the motion, as [`contact_free_time_from`] gives it.
     pub time: f64,
     /// Whether the time holds for every later freezing as well (each corner stopping
     /// anywhere on its segment, at any time): the distance over the largest relative corner
@@ -238,7 +221,12 @@ pub struct FreeBound {
     pub holds_when_frozen: bool,
 }
 
-/// [`contact_free_time_after`], telling as well which bound gave the time.
+/// [`contact_free_time_from`] for a pair whose start axes (`start_gap` and the plane normals
+/// at both ends, [`plane_normals`]) [`axis_proof`] may have tried at the same `contact` and
+/// `slack`: `tried` is what it found (short of [`AxisProof::Hull`], which needs no time),
+/// and then, of the axis test, only the direction between the closest points at the end is
+/// left to try (`None` tries them all); telling as well whether the time holds when corners
+/// stop early.
 pub fn contact_free_bound(
     kind: CollisionKind,
     start: &[DVec3; 4],
@@ -883,15 +871,9 @@ mod tests {
                 let contact = (p - q).length() * (0.2 + 0.2 * next().abs());
                 let tried = axis_proof(kind, &start, &end, &[p - q, n0, n1], contact, 0.0);
                 if tried != AxisProof::Hull {
-                    let after = contact_free_time_after(
-                        kind,
-                        &start,
-                        &end,
-                        p - q,
-                        Some(tried),
-                        contact,
-                        0.0,
-                    );
+                    let after =
+                        contact_free_bound(kind, &start, &end, p - q, Some(tried), contact, 0.0)
+                            .time;
                     let from = contact_free_time_from(kind, &start, &end, p - q, contact, 0.0);
                     assert_eq!(after.to_bits(), from.to_bits(), "{round} {kind:?}");
                 }
