@@ -487,9 +487,10 @@ impl CollisionResolver {
             (scales, current),
             (&mut target_scales, &mut target),
         );
-        let on_segments = (!tangential).then(|| moving_pairs(near, current, &target));
+        // Without tangential smoothing the motion stays on the segments: the near pairs serve.
+        let near_moving = (!tangential).then(|| moving_pairs(near, current, &target));
         self.timings.quality_ms += clock.elapsed().as_secs_f64() * 1e3;
-        let pass = match on_segments {
+        let pass = match near_moving {
             Some(pairs) => self.run_sweep_over(topology, current, &target, Some(pairs)),
             None => self.run_pass(topology, current, &target),
         };

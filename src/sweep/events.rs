@@ -35,7 +35,8 @@ use crate::ccd::narrow::CcdOptions;
 use crate::sweep::groups::independent_groups;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
 use crate::sweep::separation::{
-    AxisProof, axis_proof, closest_points, contact_free_bound, plane_normals, provably_apart,
+    AxisProof, FreeBound, axis_proof, closest_points, contact_free_bound, plane_normals,
+    provably_apart,
 };
 use crate::sweep::{Collision, CollisionKind};
 
@@ -149,22 +150,13 @@ enum Start {
     Excluded,
     /// Not resolved here: dropped.
     Ignored,
-    /// Swept with this separation; `next` is its first queue entry, if any.
+    /// Swept with this separation; `next` is its first queue entry, if any: a time before
+    /// which it provably stays apart, where its narrow phase runs when the sweep gets there
+    /// (most pairs freeze or are recomputed before then, and never need a query).
     Live {
         separation: f64,
-        next: Option<Pending>,
+        next: Option<FreeBound>,
     },
-}
-
-/// A pair's next time of interest: its conservative TOI (`exact`), or a time before which
-/// it provably stays apart, where its narrow phase is run when the sweep gets there. Most
-/// pairs freeze or are recomputed before their bound comes up, and never need a query.
-#[derive(Clone, Copy, Debug)]
-struct Pending {
-    time: f64,
-    exact: bool,
-    /// A bound that holds whatever freezes ([`crate::sweep::separation::FreeBound`]).
-    holds_when_frozen: bool,
 }
 
 /// What a recomputed pair does next.
@@ -697,18 +689,15 @@ fn bounded_state(
     if by_axes == AxisProof::Hull {
         return Start::Apart { separation };
     }
-    // Infinity (apart under this motion only) leaves it live without a queue entry, to be
-    // tested again if a vertex freezes.
+    // A bound over the whole motion that holds however the corners stop proves the pair
+    // apart for good; one that holds for this motion only (infinity included) leaves it live
+    // without a queue entry, to be tested again if a vertex freezes.
     let tried = gap.start_axes_proof(by_axes);
     let free = contact_free_bound(kind, start, end, gap.vector, Some(tried), contact, slack);
     if free.time >= 1.0 && free.holds_when_frozen {
         return Start::Apart { separation };
     }
-    let next = (free.time < 1.0).then_some(Pending {
-        time: free.time,
-        exact: false,
-        holds_when_frozen: free.holds_when_frozen,
-    });
+    let next = (free.time < 1.0).then_some(free);
     Start::Live { separation, next }
 }
 
@@ -771,7 +760,7 @@ impl<'a> EventLoop<'a> {
                     steady[index] = next.holds_when_frozen;
                     initial.push(Entry {
                         time: next.time,
-                        exact: next.exact,
+                        exact: false,
                         pair: index as u32,
                         version: 0,
                     });

@@ -617,6 +617,14 @@ mod tests {
         best
     }
 
+    /// Four corners in the cube [-1, 1)^3 from `next`, and each moved by a vector in the
+    /// cube scaled by `travel`.
+    fn random_motion(next: &mut impl FnMut() -> f64, travel: f64) -> ([DVec3; 4], [DVec3; 4]) {
+        let start = [(); 4].map(|_| DVec3::new(next(), next(), next()));
+        let end = std::array::from_fn(|k| start[k] + DVec3::new(next(), next(), next()) * travel);
+        (start, end)
+    }
+
     /// A deterministic stream of numbers in [-1, 1) (a 64-bit linear congruential generator).
     fn uniform_in_unit_cube_coordinates(seed: u64) -> impl FnMut() -> f64 {
         let mut rng = Lcg(seed);
@@ -675,9 +683,7 @@ mod tests {
         let mut next = uniform_in_unit_cube_coordinates(11);
         let mut claimed = 0;
         for _ in 0..2000 {
-            let start = [(); 4].map(|_| DVec3::new(next(), next(), next()));
-            let end: [DVec3; 4] =
-                std::array::from_fn(|k| start[k] + DVec3::new(next(), next(), next()) * 0.5);
+            let (start, end) = random_motion(&mut next, 0.5);
             for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
                 let free = contact_free_time(kind, &start, &end, 0.05, 0.0);
                 if free == 0.0 {
@@ -703,9 +709,7 @@ mod tests {
         let contact = 0.05;
         let mut claimed = [0usize; 2];
         for _ in 0..3000 {
-            let start = [(); 4].map(|_| DVec3::new(next(), next(), next()));
-            let end: [DVec3; 4] =
-                std::array::from_fn(|k| start[k] + DVec3::new(next(), next(), next()) * 0.5);
+            let (start, end) = random_motion(&mut next, 0.5);
             for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
                 let (p, q) = closest_points(kind, &start);
                 let bound = contact_free_bound(kind, &start, &end, p - q, None, contact, 0.0);
@@ -738,9 +742,7 @@ mod tests {
         let contact = 0.05;
         let mut claimed = 0;
         for _ in 0..3000 {
-            let start = [(); 4].map(|_| DVec3::new(next(), next(), next()));
-            let end: [DVec3; 4] =
-                std::array::from_fn(|k| start[k] + DVec3::new(next(), next(), next()) * 0.4);
+            let (start, end) = random_motion(&mut next, 0.4);
             for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
                 let (p, q) = closest_points(kind, &start);
                 let [n0, n1] = plane_normals(kind, &start, &end);
@@ -813,9 +815,7 @@ mod tests {
         let mut next = uniform_in_unit_cube_coordinates(41);
         let mut decided = [0; 3];
         for round in 0..3000 {
-            let start = [(); 4].map(|_| DVec3::new(next(), next(), next()));
-            let mut end: [DVec3; 4] =
-                std::array::from_fn(|k| start[k] + DVec3::new(next(), next(), next()) * 0.5);
+            let (start, mut end) = random_motion(&mut next, 0.5);
             end[round % 5 % 4] = start[round % 5 % 4];
             let travel: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
             for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
