@@ -10,7 +10,7 @@
 //! pairs that touch a newly frozen vertex, over the rest of the interval with frozen
 //! vertices standing still. Pairs whose four vertices are all free keep their TOI: their
 //! motion has not changed. So do pairs queued on a bound that holds however their corners
-//! stop ([`FreeBound`](crate::sweep::separation::FreeBound)): they are replanned when it
+//! stop ([`FreeBound`]): they are replanned when it
 //! comes up. A vertex's position at any time stays on its original segment,
 //! so the one broad phase covers every later motion.
 //!
