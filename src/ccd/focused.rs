@@ -160,11 +160,6 @@ impl<'m> VertexBoxes<'m> {
         DiagonalBox::of_points([s, e]).inflated(self.margin)
     }
 
-    /// The number of vertices.
-    pub(crate) fn len(&self) -> usize {
-        self.flags.len()
-    }
-
     /// The box of an element with vertices `ids`.
     #[inline]
     fn of<const K: usize>(&self, ids: [u32; K]) -> Aabb {
