@@ -6,9 +6,8 @@
 //! sort, and no split into near and far elements, whose search scans the whole mesh. The
 //! vertices' extents are laid out in the vertex tree's order too, and the triangles and
 //! edges name their corners by position in it, so the pair tests of a subtree read nearby
-//! memory. The
-//! pairs, their test and their order are those of [`crate::ccd::focused::sorted_candidates`]
-//! without a layout.
+//! memory. The pairs, their test and their order are those of
+//! [`crate::ccd::focused::sorted_candidates`] without a layout.
 
 use glam::{DVec3, Vec3A};
 use rayon::prelude::*;
