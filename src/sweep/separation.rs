@@ -172,6 +172,19 @@ fn relative_reach(kind: CollisionKind, travel: &[DVec3; 4]) -> f64 {
     reach_squared.sqrt()
 }
 
+/// The largest displacement of a corner of one element relative to a corner of the other
+/// when each may stop anywhere on its way (`reach`: the [`relative_reach`] of the same
+/// `travel`). With corners `a` and `b` stopped at fractions `s` and `u` of their travel, the
+/// relative displacement `s d_a - u d_b` is convex in `(s, u)`, so it is largest at a corner
+/// of the unit square: `d_a`, `d_b` or `d_a - d_b`. Until a time `t` of the motion the
+/// fractions stay within `[0, t]`, and the displacement within `t` times this.
+fn frozen_reach(reach: f64, travel: &[DVec3; 4]) -> f64 {
+    let own = travel
+        .iter()
+        .fold(0.0, |longest: f64, d| higher(longest, d.length_squared()));
+    higher(reach, own.sqrt())
+}
+
 /// A time in `[0, 1]` of the linear motion from `start` to `end` before which the pair
 /// provably stays farther apart than `contact` (Euclidean; `slack` absorbs rounding): 0 when
 /// it may already be in contact, 1 or more (infinity when no bound limits it) when it stays
@@ -214,10 +227,12 @@ pub struct FreeBound {
     /// The time, a fraction of the motion, as [`contact_free_time_from`] gives it.
     pub time: f64,
     /// Whether the time holds for every later freezing as well (each corner stopping
-    /// anywhere on its segment, at any time): the distance over the largest relative corner
-    /// travel does (a stopped corner travels less), and so does the gap along the start
-    /// direction where neither element moves away along it; the axis test at the ends
-    /// holds for this motion only.
+    /// anywhere on its segment, at any time): the distance over the largest displacement
+    /// one corner can make relative to the other element's does ([`frozen_reach`]: a corner
+    /// that stops while the other goes on leaves the other's own travel between them, so
+    /// elements moving together are not apart for good), and so does the gap along the
+    /// start direction where neither element moves away along it; the axis test at the
+    /// ends holds for this motion only.
     pub holds_when_frozen: bool,
 }
 
@@ -247,8 +262,9 @@ pub fn contact_free_bound(
     }
     let travel: [DVec3; 4] = std::array::from_fn(|k| end[k] - start[k]);
     let reach = relative_reach(kind, &travel);
+    let reach_when_frozen = frozen_reach(reach, &travel);
     if reach < margin {
-        return bound(f64::INFINITY, true);
+        return bound(f64::INFINITY, reach_when_frozen < margin);
     }
     let axis = start_gap / start_gap.length();
     let along_gap = by_split(
@@ -263,7 +279,8 @@ pub fn contact_free_bound(
     if free < 1.0 && separated_at_ends(kind, start, end, start_gap, tried, contact + slack) {
         bound(f64::INFINITY, false)
     } else {
-        let holds = by_reach >= free || (by_gap >= free && along_gap.holds_when_frozen);
+        let holds =
+            margin / reach_when_frozen >= free || (by_gap >= free && along_gap.holds_when_frozen);
         bound(free, holds)
     }
 }
@@ -705,11 +722,17 @@ mod tests {
         // Random motions; whenever the free time is said to hold for every freezing, each
         // corner stopping at its own random time (or never) keeps the elements farther apart
         // than the contact distance until that time, sampled along the motion.
+        // Half the motions carry all four corners along one displacement, as neighbouring
+        // elements of a deforming surface move, with a little of their own.
         let mut next = uniform_in_unit_cube_coordinates(31);
         let contact = 0.05;
         let mut claimed = [0usize; 2];
-        for _ in 0..3000 {
-            let (start, end) = random_motion(&mut next, 0.5);
+        for round in 0..6000 {
+            let (start, mut end) = random_motion(&mut next, 0.5);
+            if round % 2 == 1 {
+                let common = DVec3::new(next(), next(), next()) * 2.0;
+                end = std::array::from_fn(|k| start[k] + common + (end[k] - start[k]) * 0.1);
+            }
             for kind in [CollisionKind::VertexFace, CollisionKind::EdgeEdge] {
                 let (p, q) = closest_points(kind, &start);
                 let bound = contact_free_bound(kind, &start, &end, p - q, None, contact, 0.0);
@@ -731,6 +754,32 @@ mod tests {
         }
         // Both kinds of claim occur: apart until a time, and apart throughout.
         assert!(claimed.iter().all(|&n| n > 100), "{claimed:?}");
+    }
+
+    #[test]
+    fn elements_moving_together_are_not_apart_for_good_when_one_may_stop() {
+        // A vertex above a triangle, all four carried up by ten times their distance: under
+        // this motion they never get closer, but if the vertex stops while the triangle
+        // goes on, the triangle runs into it. Their relative travel is zero; each corner's
+        // own travel is what a stopped corner can leave between them.
+        let (height, lift) = (0.1, DVec3::new(0.0, 0.0, 1.0));
+        let start = [
+            DVec3::new(0.2, 0.2, height),
+            DVec3::ZERO,
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+        ];
+        let end = start.map(|x| x + lift);
+        let contact = 0.01;
+        let kind = CollisionKind::VertexFace;
+        let (p, q) = closest_points(kind, &start);
+        let bound = contact_free_bound(kind, &start, &end, p - q, None, contact, 0.0);
+        assert!(bound.time >= 1.0, "apart under this motion: {bound:?}");
+        assert!(!bound.holds_when_frozen, "{bound:?}");
+        // The freezing that the claim would have missed: the vertex stopped at the start.
+        let stopped = [start[0], end[1], end[2], end[3]];
+        let halfway: [DVec3; 4] = std::array::from_fn(|k| start[k].lerp(stopped[k], 0.1));
+        assert!(element_distance(kind, &halfway) <= contact);
     }
 
     #[test]
