@@ -228,7 +228,7 @@ pub struct FreeBound {
     pub time: f64,
     /// Whether the time holds for every later freezing as well (each corner stopping
     /// anywhere on its segment, at any time): the distance over the largest displacement
-    /// one corner can make relative to the other element's does ([`frozen_reach`]: a corner
+    /// one corner can make relative to the other element's does (`frozen_reach`: a corner
     /// that stops while the other goes on leaves the other's own travel between them, so
     /// elements moving together are not apart for good), and so does the gap along the
     /// start direction where neither element moves away along it; the axis test at the
