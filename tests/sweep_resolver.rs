@@ -1,6 +1,6 @@
 //! The resolver on synthetic motions whose answer is known: a sheet pushed through another,
-//! a motion with no contact, a mush that already intersects, a rest mesh with an overlap,
-//! and a region-of-interest mask.
+//! a sheet moving with one that an obstacle stops, a motion with no contact, a mush that
+//! already intersects, a rest mesh with an overlap, and a region-of-interest mask.
 
 use deltamush::ccd::broad::{SweptMesh, triangle_edges};
 use deltamush::deformer::EvaluationReport;
@@ -141,6 +141,58 @@ fn a_sheet_pushed_through_another_stops_above_it() {
     assert!(
         main.windows(2).all(|w| w[0].time <= w[1].time),
         "events in time order"
+    );
+}
+
+/// Three sheets: a static obstacle at z = 0.5 (shifted a little), a sheet at z = 0 whose
+/// left side is lifted through it, and a second sheet 0.15 below the first, lifted by the
+/// same field, so that the two move together until the first is stopped. Topology, rest
+/// (= mush), full result.
+fn a_sheet_lifted_with_another_into_an_obstacle() -> (Topology, Vec<Vec3>, Vec<Vec3>) {
+    let lift = |x: f32| 0.9 - 0.6 * x;
+    let (mut rest, mut indices) = sheet(8, 0.5, 0);
+    for p in &mut rest {
+        *p = Vec3::new(p.x * 0.9 + 0.05, p.y * 0.9 + 0.04, p.z);
+    }
+    let obstacle = rest.len();
+    for (z, n, scale, shift) in [(0.0, 8, 1.0, 0.0), (-0.15, 7, 0.8, 0.09)] {
+        let (points, more) = sheet(n, z, rest.len() as u32);
+        rest.extend(
+            points
+                .iter()
+                .map(|p| Vec3::new(p.x * scale + shift, p.y * scale + shift * 0.7, p.z)),
+        );
+        indices.extend(more);
+    }
+    let topology = topology_of(&rest, &indices);
+    let full = (0..rest.len())
+        .map(|i| {
+            let p = rest[i];
+            if i < obstacle {
+                p
+            } else {
+                p + Vec3::Z * lift(p.x)
+            }
+        })
+        .collect();
+    (topology, rest, full)
+}
+
+#[test]
+fn a_sheet_moving_with_a_stopped_one_stops_too() {
+    // The lower sheet's vertex-face and edge-edge pairs with the upper sheet move together
+    // (no relative travel) until the obstacle stops the upper sheet; the lower one must then
+    // stop under it rather than pass through it.
+    let (topology, rest, full) = a_sheet_lifted_with_another_into_an_obstacle();
+    assert!(find_self_intersections(&topology, &rest).is_empty());
+    assert!(!find_self_intersections(&topology, &full).is_empty());
+    let (out, report, _) = resolve(&topology, &CollisionSettings::default(), &rest, &full);
+    assert!(report.event_count > 0, "{report:?}");
+    let left = find_self_intersections(&topology, &out);
+    assert!(
+        left.is_empty(),
+        "{} face pairs intersect: {left:?}",
+        left.len()
     );
 }
 
