@@ -1,6 +1,7 @@
 //! The resolver on synthetic motions whose answer is known: a sheet pushed through another,
-//! a sheet moving with one that an obstacle stops, a motion with no contact, a mush that
-//! already intersects, a rest mesh with an overlap, and a region-of-interest mask.
+//! a sheet moving with one that an obstacle stops, random stacks of lifted sheets, a motion
+//! with no contact, a mush that already intersects, a rest mesh with an overlap, and a
+//! region-of-interest mask.
 
 use deltamush::ccd::broad::{SweptMesh, triangle_edges};
 use deltamush::deformer::EvaluationReport;
@@ -10,6 +11,9 @@ use deltamush::sweep::pairs::{Pair, candidate_pairs};
 use deltamush::sweep::{CollisionKind, CollisionResolver};
 use deltamush::topology::{FaceList, Topology};
 use glam::{DVec3, Vec3};
+
+mod test_rng;
+use test_rng::Lcg;
 
 /// An `n` x `n` grid of quads (as pairs of triangles) on `[0, 1]^2` at height `z`, with its
 /// vertex ids starting at `first`.
@@ -193,6 +197,78 @@ fn a_sheet_moving_with_a_stopped_one_stops_too() {
         left.is_empty(),
         "{} face pairs intersect: {left:?}",
         left.len()
+    );
+}
+
+/// A stack of `count` sheets (each a little rotated, scaled and shifted so no features line
+/// up), one above the other at random gaps, each lifted by a smooth field: a shared one plus
+/// a part of its own (so neighbouring sheets often move together, as the layers of a body
+/// do), and some sheets held still as obstacles. Topology, rest (= mush, free of
+/// intersections), full result.
+fn random_stack(rng: &mut Lcg, count: usize) -> (Topology, Vec<Vec3>, Vec<Vec3>) {
+    let mut unit = || rng.unit() as f32;
+    let shared = [unit() - 0.5, unit() - 0.5, unit() - 0.5, unit()];
+    let (mut rest, mut indices, mut full) = (Vec::new(), Vec::new(), Vec::new());
+    let mut z = 0.0;
+    for _ in 0..count {
+        let n = 5 + (unit() * 4.0) as u32;
+        let (angle, scale) = (unit() * 0.3, 0.7 + unit() * 0.3);
+        let shift = (unit() * 0.2, unit() * 0.2);
+        let own = [unit() - 0.5, unit() - 0.5, unit() - 0.5, unit()];
+        let (mix, still) = (unit(), unit() < 0.25);
+        let (points, more) = sheet(n, z, rest.len() as u32);
+        for p in points {
+            let (x, y) = (p.x - 0.5, p.y - 0.5);
+            let (c, s) = (angle.cos(), angle.sin());
+            let q = Vec3::new(
+                0.5 + (c * x - s * y) * scale + shift.0,
+                0.5 + (s * x + c * y) * scale + shift.1,
+                p.z,
+            );
+            let field = |f: [f32; 4]| f[3] * 0.8 + f[0] * q.x + f[1] * q.y + f[2] * (q.x * q.y);
+            let lift = if still {
+                0.0
+            } else {
+                field(shared) * (1.0 - mix) + field(own) * mix
+            };
+            rest.push(q);
+            full.push(q + Vec3::Z * lift);
+        }
+        indices.extend(more);
+        z += 0.06 + unit() * 0.2;
+    }
+    (topology_of(&rest, &indices), rest, full)
+}
+
+#[test]
+fn random_stacks_of_lifted_sheets_resolve_without_intersections() {
+    // The resolver's promise on motions nobody designed: from a mush without intersections,
+    // the result has none, however the sheets' stops interleave.
+    let mut rng = Lcg(2026_12_21);
+    let (mut resolved, mut events) = (0, 0);
+    for scene in 0..40 {
+        let count = 2 + rng.below(3) as usize;
+        let (topology, rest, full) = random_stack(&mut rng, count);
+        assert!(
+            find_self_intersections(&topology, &rest).is_empty(),
+            "scene {scene}"
+        );
+        let (out, report, _) = resolve(&topology, &CollisionSettings::default(), &rest, &full);
+        let left = find_self_intersections(&topology, &out);
+        assert!(
+            left.is_empty(),
+            "scene {scene}: {} pairs intersect",
+            left.len()
+        );
+        if !find_self_intersections(&topology, &full).is_empty() {
+            resolved += 1;
+            events += report.event_count;
+        }
+    }
+    // Most scenes need resolving, with events to show for it.
+    assert!(
+        resolved >= 15 && events > 100,
+        "{resolved} scenes, {events} events"
     );
 }
 
