@@ -244,7 +244,7 @@ fn random_stack(rng: &mut Lcg, count: usize) -> (Topology, Vec<Vec3>, Vec<Vec3>)
 fn random_stacks_of_lifted_sheets_resolve_without_intersections() {
     // The resolver's promise on motions nobody designed: from a mush without intersections,
     // the result has none, however the sheets' stops interleave.
-    let mut rng = Lcg(2026_12_21);
+    let mut rng = Lcg(20261221);
     let (mut resolved, mut events) = (0, 0);
     for scene in 0..40 {
         let count = 2 + rng.below(3) as usize;
