@@ -778,8 +778,8 @@ mod tests {
         assert!(!bound.holds_when_frozen, "{bound:?}");
         // The freezing that the claim would have missed: the vertex stopped at the start.
         let stopped = [start[0], end[1], end[2], end[3]];
-        let halfway: [DVec3; 4] = std::array::from_fn(|k| start[k].lerp(stopped[k], 0.1));
-        assert!(element_distance(kind, &halfway) <= contact);
+        let a_tenth_in: [DVec3; 4] = std::array::from_fn(|k| start[k].lerp(stopped[k], 0.1));
+        assert!(element_distance(kind, &a_tenth_in) <= contact);
     }
 
     #[test]
