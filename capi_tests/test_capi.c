@@ -276,6 +276,15 @@ static void test_skin_and_bind_errors(const tube *t) {
     dm_settings_default(&settings);
     settings.min_separation = -1.0f;
     CHECK_STATUS(dm_deformer_bind(deformer, &settings), DM_STATUS_INVALID_ARGUMENT);
+    /* The default CCD tolerance is 0 (follow the separation), and valid; a negative one not. */
+    dm_settings_default(&settings);
+    CHECK(settings.ccd_tolerance == 0.0);
+    settings.min_separation = 1e-2f;
+    CHECK_STATUS(dm_deformer_bind(deformer, &settings), DM_STATUS_OK);
+    settings.ccd_tolerance = -1e-4;
+    CHECK_STATUS(dm_deformer_bind(deformer, &settings), DM_STATUS_INVALID_ARGUMENT);
+    settings.ccd_tolerance = 1e-3;
+    CHECK_STATUS(dm_deformer_bind(deformer, &settings), DM_STATUS_OK);
     float mask[VERTS];
     for (int i = 0; i < VERTS; i++) mask[i] = 1.0f;
     mask[9] = INFINITY;

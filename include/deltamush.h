@@ -284,8 +284,9 @@ typedef struct dm_settings {
      */
     float min_separation;
     /**
-     * CCD tolerance, fraction of the rest bounding-box diagonal. Default 1e-4 (the default
-     * minimum separation: a stopped vertex keeps a gap of one to about two separations).
+     * CCD tolerance, fraction of the rest bounding-box diagonal; 0 follows the minimum
+     * separation (max(min_separation, 1e-4): a stopped vertex keeps a gap of one to about two
+     * separations). Negative is rejected. Default 0.
      */
     double ccd_tolerance;
     /**

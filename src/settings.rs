@@ -63,10 +63,14 @@ pub struct CollisionSettings {
     /// diagonal. The quality passes (delta-scale and tangential smoothing) make no move
     /// shorter than it. Default 1e-4.
     pub min_separation: f32,
-    /// CCD co-domain tolerance, as a fraction of the rest bounding-box diagonal. Default 1e-4,
-    /// the default minimum separation: a time of impact is never late, and early by at most
-    /// about this distance, so a stopped vertex keeps a gap of one to about two separations. A
-    /// finer tolerance stops vertices closer to that gap at a higher narrow-phase cost.
+    /// CCD co-domain tolerance, as a fraction of the rest bounding-box diagonal; 0 (the
+    /// default) follows the minimum separation: `max(min_separation, `
+    /// [`FOLLOWING_CCD_TOLERANCE_FLOOR`]`)`, which is 1e-4 at the default separation (see
+    /// [`CollisionSettings::ccd_tolerance_fraction`]). A time of impact is never late, and early
+    /// by at most about this distance, so with the default a stopped vertex keeps a gap of one
+    /// to about two separations at any separation. A finer tolerance stops vertices closer to
+    /// the separation at a narrow-phase cost that grows with separation / tolerance (random
+    /// sheet stacks at separation 1e-2: ~25x slower with a tolerance of 1e-4 than with 1e-2).
     pub ccd_tolerance: f64,
     /// CCD iteration cap per query (a safe speed knob: only TOI accuracy suffers). Default 10000.
     pub ccd_max_iterations: u32,
@@ -84,11 +88,28 @@ impl Default for CollisionSettings {
         Self {
             enabled: true,
             min_separation: 1e-4,
-            ccd_tolerance: 1e-4,
+            ccd_tolerance: 0.0,
             ccd_max_iterations: 10_000,
             tangential_smoothing_iterations: 2,
             scale_smoothing_iterations: 2,
             mask: None,
+        }
+    }
+}
+
+/// The smallest CCD tolerance (relative) that a `ccd_tolerance` of 0 gives: the tolerance at
+/// separations at or below the default one, 0 included.
+pub const FOLLOWING_CCD_TOLERANCE_FLOOR: f64 = 1e-4;
+
+impl CollisionSettings {
+    /// The CCD tolerance in use, as a fraction of the rest bounding-box diagonal: `ccd_tolerance`
+    /// when it is positive, otherwise the minimum separation, at least
+    /// [`FOLLOWING_CCD_TOLERANCE_FLOOR`].
+    pub fn ccd_tolerance_fraction(&self) -> f64 {
+        if self.ccd_tolerance > 0.0 {
+            self.ccd_tolerance
+        } else {
+            f64::from(self.min_separation).max(FOLLOWING_CCD_TOLERANCE_FLOOR)
         }
     }
 }
@@ -106,4 +127,28 @@ pub struct Settings {
     /// (all cores), 1 = the caller's thread (collision resolution in a one-thread pool).
     /// Default 0.
     pub thread_count: u32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ccd_tolerance_follows_the_separation_unless_it_is_set() {
+        let at = |min_separation: f32, ccd_tolerance: f64| {
+            CollisionSettings {
+                min_separation,
+                ccd_tolerance,
+                ..CollisionSettings::default()
+            }
+            .ccd_tolerance_fraction()
+        };
+        // The default settings use the tolerance they used before it followed: 1e-4.
+        assert_eq!(CollisionSettings::default().ccd_tolerance_fraction(), 1e-4);
+        assert_eq!(at(1e-2, 0.0), f64::from(1e-2f32));
+        assert_eq!(at(0.0, 0.0), FOLLOWING_CCD_TOLERANCE_FLOOR);
+        assert_eq!(at(1e-6, 0.0), FOLLOWING_CCD_TOLERANCE_FLOOR);
+        assert_eq!(at(1e-2, 1e-5), 1e-5);
+        assert_eq!(at(0.0, 3e-4), 3e-4);
+    }
 }

@@ -147,7 +147,7 @@ impl CollisionResolver {
         let diagonal = diagonal_of(&rest);
         let params = SweepParams {
             min_separation: settings.min_separation as f64 * diagonal,
-            tolerance: (settings.ccd_tolerance * diagonal).max(f64::MIN_POSITIVE),
+            tolerance: (settings.ccd_tolerance_fraction() * diagonal).max(f64::MIN_POSITIVE),
             max_iterations: settings.ccd_max_iterations as u64,
             slack: 1e-9 * diagonal,
         };
@@ -576,9 +576,10 @@ fn validate(topology: &Topology, settings: &CollisionSettings) -> Result<()> {
             settings.ccd_tolerance
         )));
     }
-    if ms < 0.0 || settings.ccd_tolerance <= 0.0 {
+    if ms < 0.0 || settings.ccd_tolerance < 0.0 {
         return Err(Error::invalid(format!(
-            "collision min_separation = {ms} must be >= 0 and ccd_tolerance = {} > 0",
+            "collision min_separation = {ms} and ccd_tolerance = {} (0 = follow the separation) \
+             must be >= 0",
             settings.ccd_tolerance
         )));
     }

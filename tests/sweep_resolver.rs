@@ -9,31 +9,13 @@ use deltamush::intersections::find_self_intersections;
 use deltamush::settings::CollisionSettings;
 use deltamush::sweep::pairs::{Pair, candidate_pairs};
 use deltamush::sweep::{CollisionKind, CollisionResolver};
-use deltamush::topology::{FaceList, Topology};
+use deltamush::topology::Topology;
 use glam::{DVec3, Vec3};
 
+mod sheet_scenes;
 mod test_rng;
+use sheet_scenes::{random_stack, sheet, topology_of};
 use test_rng::Lcg;
-
-/// An `n` x `n` grid of quads (as pairs of triangles) on `[0, 1]^2` at height `z`, with its
-/// vertex ids starting at `first`.
-fn sheet(n: u32, z: f32, first: u32) -> (Vec<Vec3>, Vec<u32>) {
-    let mut points = Vec::new();
-    for j in 0..=n {
-        for i in 0..=n {
-            points.push(Vec3::new(i as f32 / n as f32, j as f32 / n as f32, z));
-        }
-    }
-    let id = |i: u32, j: u32| first + j * (n + 1) + i;
-    let mut indices = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            indices.extend([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            indices.extend([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    (points, indices)
-}
 
 /// Two sheets: A at z = 0 and B at `z_b`, slightly smaller and offset so no vertex of one
 /// lies exactly above an edge of the other.
@@ -47,18 +29,6 @@ fn two_sheets(z_b: f32) -> (Vec<Vec3>, Vec<u32>, usize) {
     );
     indices.extend(b_indices);
     (points, indices, count_a)
-}
-
-fn topology_of(points: &[Vec3], indices: &[u32]) -> Topology {
-    Topology::build(
-        points,
-        FaceList {
-            sizes: None,
-            indices,
-        },
-        -1.0,
-    )
-    .expect("valid mesh")
 }
 
 /// Moves sheet B (vertices from `count_a`) by `dz`.
@@ -148,6 +118,57 @@ fn a_sheet_pushed_through_another_stops_above_it() {
     );
 }
 
+#[test]
+fn a_larger_separation_is_kept_within_one_to_two_separations() {
+    // A small sheet tilted down through a larger one, every vertex of it within the focus of
+    // the new intersections. With the default tolerance (0: follow the separation) a time of
+    // impact is early by at most about one separation, so the lowest vertex of the small
+    // sheet stops between one and about two separations above the other, at every
+    // separation.
+    let (mut rest, mut indices) = sheet(8, 0.0, 0);
+    let count_a = rest.len();
+    let (b, b_indices) = sheet(3, 0.2, count_a as u32);
+    rest.extend(
+        b.iter()
+            .map(|p| Vec3::new(0.31 + 0.3 * p.x, 0.33 + 0.3 * p.y, p.z)),
+    );
+    indices.extend(b_indices);
+    let topology = topology_of(&rest, &indices);
+    let full: Vec<Vec3> = (0..rest.len())
+        .map(|i| match rest[i] {
+            p if i >= count_a => Vec3::new(p.x, p.y, -0.1 + 0.6 * (p.x - 0.31)),
+            p => p,
+        })
+        .collect();
+    assert!(!find_self_intersections(&topology, &full).is_empty());
+    let diagonal = (2.0f32 + 0.2 * 0.2).sqrt();
+    for separation in [1e-4, 1e-3, 1e-2, 3e-2] {
+        let settings = CollisionSettings {
+            min_separation: separation,
+            ..CollisionSettings::default()
+        };
+        assert_eq!(
+            settings.ccd_tolerance_fraction(),
+            f64::from(separation).max(1e-4)
+        );
+        let (out, report, _) = resolve(&topology, &settings, &rest, &full);
+        assert!(
+            find_self_intersections(&topology, &out).is_empty(),
+            "separation {separation}"
+        );
+        assert!(report.event_count > 0, "separation {separation}");
+        let lowest = out[count_a..]
+            .iter()
+            .map(|p| p.z)
+            .fold(f32::INFINITY, f32::min);
+        let gap = separation * diagonal;
+        assert!(
+            lowest >= gap * 0.999 && lowest <= gap * 2.05,
+            "separation {separation}: the lowest vertex of B at z = {lowest}, gap {gap}"
+        );
+    }
+}
+
 /// Three sheets: a static obstacle at z = 0.5 (shifted a little), a sheet at z = 0 whose
 /// left side is lifted through it, and a second sheet 0.15 below the first, lifted by the
 /// same field, so that the two move together until the first is stopped. Topology, rest
@@ -198,46 +219,6 @@ fn a_sheet_moving_with_a_stopped_one_stops_too() {
         "{} face pairs intersect: {left:?}",
         left.len()
     );
-}
-
-/// A stack of `count` sheets (each a little rotated, scaled and shifted so no features line
-/// up), one above the other at random gaps, each lifted by a smooth field: a shared one plus
-/// a part of its own (so neighbouring sheets often move together, as the layers of a body
-/// do), and some sheets held still as obstacles. Topology, rest (= mush, free of
-/// intersections), full result.
-fn random_stack(rng: &mut Lcg, count: usize) -> (Topology, Vec<Vec3>, Vec<Vec3>) {
-    let mut unit = || rng.unit() as f32;
-    let shared = [unit() - 0.5, unit() - 0.5, unit() - 0.5, unit()];
-    let (mut rest, mut indices, mut full) = (Vec::new(), Vec::new(), Vec::new());
-    let mut z = 0.0;
-    for _ in 0..count {
-        let n = 5 + (unit() * 4.0) as u32;
-        let (angle, scale) = (unit() * 0.3, 0.7 + unit() * 0.3);
-        let shift = (unit() * 0.2, unit() * 0.2);
-        let own = [unit() - 0.5, unit() - 0.5, unit() - 0.5, unit()];
-        let (mix, still) = (unit(), unit() < 0.25);
-        let (points, more) = sheet(n, z, rest.len() as u32);
-        for p in points {
-            let (x, y) = (p.x - 0.5, p.y - 0.5);
-            let (c, s) = (angle.cos(), angle.sin());
-            let q = Vec3::new(
-                0.5 + (c * x - s * y) * scale + shift.0,
-                0.5 + (s * x + c * y) * scale + shift.1,
-                p.z,
-            );
-            let field = |f: [f32; 4]| f[3] * 0.8 + f[0] * q.x + f[1] * q.y + f[2] * (q.x * q.y);
-            let lift = if still {
-                0.0
-            } else {
-                field(shared) * (1.0 - mix) + field(own) * mix
-            };
-            rest.push(q);
-            full.push(q + Vec3::Z * lift);
-        }
-        indices.extend(more);
-        z += 0.06 + unit() * 0.2;
-    }
-    (topology_of(&rest, &indices), rest, full)
 }
 
 #[test]

@@ -133,8 +133,9 @@ pub struct dm_settings {
     /// Gap kept between colliding elements, fraction of the rest bounding-box diagonal; the
     /// quality passes make no move shorter than it. Default 1e-4.
     pub min_separation: f32,
-    /// CCD tolerance, fraction of the rest bounding-box diagonal. Default 1e-4 (the default
-    /// minimum separation: a stopped vertex keeps a gap of one to about two separations).
+    /// CCD tolerance, fraction of the rest bounding-box diagonal; 0 follows the minimum
+    /// separation (max(min_separation, 1e-4): a stopped vertex keeps a gap of one to about two
+    /// separations). Negative is rejected. Default 0.
     pub ccd_tolerance: f64,
     /// CCD iteration cap per query (lower = faster, less precise TOI, never unsafe).
     /// Default 10000.
@@ -210,9 +211,10 @@ pub fn settings_from_c(
             s.smoothing_step
         )));
     }
-    if s.min_separation < 0.0 || s.ccd_tolerance <= 0.0 {
+    if s.min_separation < 0.0 || s.ccd_tolerance < 0.0 {
         return Err(invalid(format!(
-            "settings: min_separation = {} must be >= 0 and ccd_tolerance = {} > 0",
+            "settings: min_separation = {} and ccd_tolerance = {} (0 = follow the separation) \
+             must be >= 0",
             s.min_separation, s.ccd_tolerance
         )));
     }
