@@ -183,10 +183,14 @@ impl CollisionResolver {
     ///
     /// A full Delta Mush result with no intersecting face pair beyond the rest mesh's (exact
     /// static check) is returned as it is. Otherwise the sweep runs on the vertices within
-    /// [`FOCUS_RINGS`] rings of the new intersections; if its result has a new pair that the
-    /// mush does not have, the sweep runs again on the whole region of interest, which then
-    /// adds no pair beyond those of the rest mesh and the mush. The mush's own new pairs no
-    /// delta scaling can remove: they are kept, not hidden.
+    /// [`FOCUS_RINGS`] rings of the new intersections; if its result, rounded to `f32`, has a
+    /// new pair that the mush does not have, the sweep runs again on the whole region of
+    /// interest, which then adds no pair beyond those of the rest mesh and the mush. The
+    /// mush's own new pairs no delta scaling can remove: they are kept, not hidden.
+    ///
+    /// The minimum separation is kept by the pairs the sweep runs on; a pair of the focused
+    /// sweep with no vertex in the focus (one of them stopped by an event next to it) is kept
+    /// from intersecting by the check, and may end closer than the separation.
     pub fn resolve(
         &mut self,
         topology: &Topology,
@@ -218,6 +222,9 @@ impl CollisionResolver {
                 &mut scales,
                 report,
             );
+            // Pairs outside the focus are kept apart by this check alone, not held at the
+            // separation: it must see the positions as they are returned.
+            round_to_f32(&mut current);
             let left = self.new_intersections_left(topology, (&full, &fresh), &current, &focus);
             if !left.is_empty() && !self.all_in_mush(topology, &mush, &left) {
                 self.timings.widened = true;
@@ -565,6 +572,13 @@ fn moving_pairs(pairs: Vec<Pair>, current: &[DVec3], target: &[DVec3]) -> Vec<Pa
         .into_par_iter()
         .filter(|pair| pair.vertices.iter().any(|&v| moving[v as usize]))
         .collect()
+}
+
+/// Rounds `points` to the `f32` values the caller receives.
+fn round_to_f32(points: &mut [DVec3]) {
+    points
+        .par_iter_mut()
+        .for_each(|p| *p = p.as_vec3().as_dvec3());
 }
 
 /// Checks the collision settings against the mesh.
