@@ -92,15 +92,25 @@ fn library_frame(
     time: f64,
     collisions: bool,
 ) -> (Vec<Vec3>, Topology, Deformer) {
+    let mut settings = Settings::default();
+    settings.collisions.enabled = collisions;
+    library_frame_with(character, animation, time, &settings)
+}
+
+/// The library's own result at `time` with `settings` (and the CLI's weld tolerance).
+fn library_frame_with(
+    character: &Character,
+    animation: Option<usize>,
+    time: f64,
+    settings: &Settings,
+) -> (Vec<Vec3>, Topology, Deformer) {
     let faces = FaceList {
         sizes: None,
         indices: &character.mesh.triangles,
     };
     let mut deformer = Deformer::new(&character.mesh.positions, faces, 1e-6).unwrap();
     deformer.set_skin(character.to_skin().unwrap()).unwrap();
-    let mut settings = Settings::default();
-    settings.collisions.enabled = collisions;
-    deformer.bind(&settings).unwrap();
+    deformer.bind(settings).unwrap();
     let mut out = vec![Vec3::ZERO; character.mesh.positions.len()];
     deformer
         .evaluate(&character.bone_matrices_at(animation, time), &mut out)
@@ -282,6 +292,45 @@ fn obj_frames_and_report_counts_agree_with_the_library() {
 }
 
 #[test]
+fn the_minimum_separation_reaches_the_library_and_the_report() {
+    // huesitos at t = 0.78 needs resolving (5 events at the default separation).
+    let path = data_dir().join("assets/huesitos.glb");
+    let character = load(&path);
+    let time = 0.78;
+    let mut frames = Vec::new();
+    for separation in ["1e-4", "1e-2"] {
+        let dir = scratch(&format!("huesitos_separation_{separation}"));
+        let (report, objs) = bake(
+            &path,
+            &dir,
+            &["--pose", "0.78", "--min-separation", separation],
+        );
+        let value: f32 = separation.parse().unwrap();
+        let reported = report["settings"]["min_separation"].as_f64();
+        assert_eq!(reported.map(|v| v as f32), Some(value));
+        let frame = &report["frames"][0];
+        assert!(frame["events"].as_u64().unwrap() > 0, "{frame}");
+        assert_eq!(
+            frame["intersections"]["result_new"].as_u64(),
+            Some(0),
+            "{frame}"
+        );
+        let mut settings = Settings::default();
+        settings.collisions.min_separation = value;
+        let (library, _, _) = library_frame_with(&character, Some(0), time, &settings);
+        let error = gltf_support::max_distance(&objs[0], &library) / character.rest_diagonal();
+        assert!(
+            error < 1e-6,
+            "separation {separation}: OBJ differs from the library by {error}"
+        );
+        frames.push(objs[0].clone());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    // The larger gap stops the colliding vertices elsewhere.
+    assert!(gltf_support::max_distance(&frames[0], &frames[1]) > 0.0);
+}
+
+#[test]
 fn without_animation_the_rest_pose_and_pose_times_bake() {
     let dir = scratch("no_animation");
     let mut file = synthetic();
@@ -371,6 +420,11 @@ fn bad_inputs_fail_clearly_and_write_nothing() {
     std::fs::write(&good, synthetic().glb()).unwrap();
     assert_refused(&good, &["--animation", "dance"], "no animation \"dance\"");
     assert_refused(&good, &["--fps", "0"], "--fps must be a positive number");
+    assert_refused(
+        &good,
+        &["--min-separation", "-1"],
+        "'--min-separation <MIN_SEPARATION>': must be a finite number >= 0",
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -153,6 +153,7 @@ pub fn run_job(job: Job) -> CliResult<()> {
                 .smoothing
                 .iterations,
             collisions: !job.deform.no_collisions,
+            min_separation: job.deform.min_separation,
             weld_tolerance: job.deform.weld,
             fps: job.poses.is_empty().then_some(job.fps),
         },

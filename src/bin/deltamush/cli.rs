@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+use deltamush::settings::CollisionSettings;
 
 /// Delta Mush for skinned glTF characters, with self-intersections resolved by continuous
 /// collision detection.
@@ -37,6 +38,15 @@ pub struct DeformArgs {
     /// Delta Mush without self-intersection resolution.
     #[arg(long)]
     pub no_collisions: bool,
+    /// Gap kept between colliding elements, as a fraction of the rest bounding-box diagonal
+    /// (the CCD tolerance follows it).
+    #[arg(
+        long,
+        default_value_t = CollisionSettings::default().min_separation,
+        allow_negative_numbers = true,
+        value_parser = non_negative_fraction
+    )]
+    pub min_separation: f32,
     /// Weld tolerance, as a fraction of the bounding-box diagonal (negative: no welding).
     #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
     pub weld: f32,
@@ -100,4 +110,16 @@ pub struct InfoArgs {
     /// Weld tolerance, as a fraction of the bounding-box diagonal (negative: no welding).
     #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
     pub weld: f32,
+}
+
+/// Parses a fraction of the bounding-box diagonal that must be finite and at least 0.
+fn non_negative_fraction(text: &str) -> Result<f32, String> {
+    let value: f32 = text
+        .parse()
+        .map_err(|_| format!("{text:?} is not a number"))?;
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(format!("must be a finite number >= 0, not {text}"))
+    }
 }

@@ -62,6 +62,7 @@ pub fn output_settings(args: &DeformArgs) -> Settings {
     let mut settings = Settings::default();
     settings.smoothing.iterations = if args.no_mush { 0 } else { args.iterations };
     settings.collisions.enabled = !args.no_collisions;
+    settings.collisions.min_separation = args.min_separation;
     settings
 }
 

@@ -61,6 +61,8 @@ pub struct ReportSettings {
     pub iterations: u32,
     /// Whether self-intersections were resolved.
     pub collisions: bool,
+    /// Gap kept between colliding elements (fraction of the bounding-box diagonal).
+    pub min_separation: f32,
     /// Weld tolerance (fraction of the bounding-box diagonal).
     pub weld_tolerance: f32,
     /// Sampling rate (frames per second), `null` for explicit `--pose` times.
