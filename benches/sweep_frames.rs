@@ -93,7 +93,7 @@ fn main() {
         bench_env::two_thread_speedup()
     );
     println!(
-        "| t | threads | skinning | smoothing | checks | broad | narrow | events | quality | resolve total | whole evaluation | events | focus vertices | widened |"
+        "| t | threads | skinning | smoothing | checks | broad | narrow | events | quality | resolve total | whole evaluation | events | focus vertices | swept again |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let thread_counts: Vec<usize> = bench_env::list("DM_BENCH_THREADS", "1,2");
@@ -143,7 +143,11 @@ fn main() {
                 m(&|r| r.whole),
                 last.events,
                 last.timings.focus_vertex_count,
-                last.timings.widened
+                match (last.timings.refocused, last.timings.widened) {
+                    (_, true) => "everywhere",
+                    (true, false) => "grown focus",
+                    (false, false) => "no",
+                }
             );
         }
     }

@@ -280,7 +280,8 @@ typedef struct dm_settings {
     uint32_t resolve_collisions;
     /**
      * Gap kept between colliding elements, fraction of the rest bounding-box diagonal; the
-     * quality passes make no move shorter than it. Default 1e-4.
+     * quality passes make no move shorter than it. Keep it below the mesh's edge lengths
+     * (relative): faces nearer than it at the start are all candidates. Default 1e-4.
      */
     float min_separation;
     /**

@@ -61,7 +61,9 @@ pub struct CollisionSettings {
     pub enabled: bool,
     /// Gap kept between colliding elements, as a fraction of the rest mesh's bounding-box
     /// diagonal. The quality passes (delta-scale and tangential smoothing) make no move
-    /// shorter than it. Default 1e-4.
+    /// shorter than it. Keep it below the mesh's edge lengths (relative): faces nearer than it
+    /// at the start are all candidates, and on MakeHuman subdiv1 (median edge 1.5e-3) 1e-2
+    /// took 140 s at its worst pose. Default 1e-4.
     pub min_separation: f32,
     /// CCD co-domain tolerance, as a fraction of the rest bounding-box diagonal; 0 (the
     /// default) follows the minimum separation: `max(min_separation, `
@@ -70,7 +72,8 @@ pub struct CollisionSettings {
     /// by at most about this distance, so with the default a stopped vertex keeps a gap of one
     /// to about two separations at any separation. A finer tolerance stops vertices closer to
     /// the separation at a narrow-phase cost that grows with separation / tolerance (random
-    /// sheet stacks at separation 1e-2: ~25x slower with a tolerance of 1e-4 than with 1e-2).
+    /// sheet stacks at separation 1e-2: about 22x slower with a tolerance of 1e-4 than with
+    /// 1e-2).
     pub ccd_tolerance: f64,
     /// CCD iteration cap per query (a safe speed knob: only TOI accuracy suffers). Default 10000.
     pub ccd_max_iterations: u32,

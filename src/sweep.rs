@@ -81,9 +81,13 @@ pub struct ResolveTimings {
     pub check_ms: f64,
     /// Everything, conversions included.
     pub total_ms: f64,
-    /// Vertices of the focus region the sweep ran on (0 when the full result was clean).
+    /// Vertices of the (last) focus region the sweep ran on (0 when the full result was
+    /// clean).
     pub focus_vertex_count: usize,
-    /// Whether the focused result still had a new pair and the sweep ran everywhere.
+    /// Whether the focused result still had a new pair and the sweep ran again on the focus
+    /// grown by [`FOCUS_RINGS`] rings around it.
+    pub refocused: bool,
+    /// Whether the focused results still had a new pair and the sweep ran everywhere.
     pub widened: bool,
 }
 
@@ -184,9 +188,10 @@ impl CollisionResolver {
     /// A full Delta Mush result with no intersecting face pair beyond the rest mesh's (exact
     /// static check) is returned as it is. Otherwise the sweep runs on the vertices within
     /// [`FOCUS_RINGS`] rings of the new intersections; if its result, rounded to `f32`, has a
-    /// new pair that the mush does not have, the sweep runs again on the whole region of
-    /// interest, which then adds no pair beyond those of the rest mesh and the mush. The
-    /// mush's own new pairs no delta scaling can remove: they are kept, not hidden.
+    /// new pair that the mush does not have, the sweep runs again on that focus grown by
+    /// [`FOCUS_RINGS`] rings around the pairs left, and if that result still has one, on the
+    /// whole region of interest, which then adds no pair beyond those of the rest mesh and the
+    /// mush. The mush's own new pairs no delta scaling can remove: they are kept, not hidden.
     ///
     /// The minimum separation is kept by the pairs the sweep runs on; a pair of the focused
     /// sweep with no vertex in the focus (one of them stopped by an event next to it) is kept
@@ -212,21 +217,26 @@ impl CollisionResolver {
         self.last_sweep = SweepStats::default();
         let mut scales = vec![1.0; mush.len()];
         if !fresh.is_empty() {
+            let inputs = (mush.as_slice(), full.as_slice(), fresh.as_slice());
             let focus = self.region_around(topology, &fresh);
-            self.timings.focus_vertex_count = focus.iter().filter(|&&f| f).count();
-            let mut current = self.resolve_within(
-                topology,
-                &mush,
-                &full,
-                Some(focus.clone()),
-                &mut scales,
-                report,
-            );
-            // Pairs outside the focus are kept apart by this check alone, not held at the
-            // separation: it must see the positions as they are returned.
-            round_to_f32(&mut current);
-            let left = self.new_intersections_left(topology, (&full, &fresh), &current, &focus);
-            if !left.is_empty() && !self.all_in_mush(topology, &mush, &left) {
+            let (mut current, left) =
+                self.resolve_focused(topology, inputs, &focus, &mut scales, report);
+            let mut more = self.needs_more(topology, &mush, &left);
+            if more {
+                // Once more with the focus grown around what was left (faces at its edge,
+                // where vertices it stopped met faces outside it), before the whole region.
+                let mut grown = self.region_around(topology, &left);
+                for (g, &f) in grown.iter_mut().zip(&focus) {
+                    *g |= f;
+                }
+                self.timings.refocused = true;
+                self.collisions.clear();
+                let (again, left) =
+                    self.resolve_focused(topology, inputs, &grown, &mut scales, report);
+                current = again;
+                more = self.needs_more(topology, &mush, &left);
+            }
+            if more {
                 self.timings.widened = true;
                 self.collisions.clear();
                 let roi = self.roi.clone();
@@ -285,6 +295,33 @@ impl CollisionResolver {
             self.smooth(topology, (mush, full), near, scales, &mut current);
         }
         current
+    }
+
+    /// The sweep and quality passes on the vertices of `focus`, then the check of its result
+    /// (rounded to `f32`, as returned): the resolved positions and the new pairs they have
+    /// ([`Self::new_intersections_left`]). `fresh` holds the new pairs of `full`.
+    fn resolve_focused(
+        &mut self,
+        topology: &Topology,
+        (mush, full, fresh): (&[DVec3], &[DVec3], &[[u32; 2]]),
+        focus: &[bool],
+        scales: &mut [f64],
+        report: &mut EvaluationReport,
+    ) -> (Vec<DVec3>, Vec<[u32; 2]>) {
+        self.timings.focus_vertex_count = focus.iter().filter(|&&f| f).count();
+        let mut current =
+            self.resolve_within(topology, mush, full, Some(focus.to_vec()), scales, report);
+        // Pairs outside the focus are kept apart by this check alone, not held at the
+        // separation: it must see the positions as they are returned.
+        round_to_f32(&mut current);
+        let left = self.new_intersections_left(topology, (full, fresh), &current, focus);
+        (current, left)
+    }
+
+    /// Whether `left`, the new pairs of a focused result, holds one that the mush does not
+    /// have (the sweep must go on).
+    fn needs_more(&mut self, topology: &Topology, mush: &[DVec3], left: &[[u32; 2]]) -> bool {
+        !left.is_empty() && !self.all_in_mush(topology, mush, left)
     }
 
     /// Whether every face pair of `pairs` also intersects in the mush (each pair decided on

@@ -227,14 +227,16 @@ fn random_stacks_of_lifted_sheets_resolve_without_intersections() {
     // the result has none, however the sheets' stops interleave.
     let mut rng = Lcg(20261221);
     let (mut resolved, mut events) = (0, 0);
-    for scene in 0..40 {
+    let (mut refocused, mut widened) = (0, 0);
+    for scene in 0..70 {
         let count = 2 + rng.below(3) as usize;
         let (topology, rest, full) = random_stack(&mut rng, count);
         assert!(
             find_self_intersections(&topology, &rest).is_empty(),
             "scene {scene}"
         );
-        let (out, report, _) = resolve(&topology, &CollisionSettings::default(), &rest, &full);
+        let (out, report, resolver) =
+            resolve(&topology, &CollisionSettings::default(), &rest, &full);
         let left = find_self_intersections(&topology, &out);
         assert!(
             left.is_empty(),
@@ -245,11 +247,20 @@ fn random_stacks_of_lifted_sheets_resolve_without_intersections() {
             resolved += 1;
             events += report.event_count;
         }
+        refocused += resolver.timings().refocused as usize;
+        widened += resolver.timings().widened as usize;
     }
-    // Most scenes need resolving, with events to show for it.
+    // Most scenes need resolving, with events to show for it, and the resolution's second
+    // and third sweeps (on a grown focus, everywhere) have their turn (the first to need the
+    // third is scene 69).
+    println!("{resolved} resolved, {events} events, {refocused} refocused, {widened} widened");
     assert!(
         resolved >= 15 && events > 100,
         "{resolved} scenes, {events} events"
+    );
+    assert!(
+        refocused > 0 && widened > 0,
+        "{refocused} refocused, {widened} widened"
     );
 }
 

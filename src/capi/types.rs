@@ -131,7 +131,8 @@ pub struct dm_settings {
     /// Non-zero: resolve self-intersections during evaluation. Default 1.
     pub resolve_collisions: u32,
     /// Gap kept between colliding elements, fraction of the rest bounding-box diagonal; the
-    /// quality passes make no move shorter than it. Default 1e-4.
+    /// quality passes make no move shorter than it. Keep it below the mesh's edge lengths
+    /// (relative): faces nearer than it at the start are all candidates. Default 1e-4.
     pub min_separation: f32,
     /// CCD tolerance, fraction of the rest bounding-box diagonal; 0 follows the minimum
     /// separation (max(min_separation, 1e-4): a stopped vertex keeps a gap of one to about two
