@@ -258,8 +258,9 @@ fn random_stacks_of_lifted_sheets_resolve_without_intersections() {
         resolved >= 15 && events > 100,
         "{resolved} scenes, {events} events"
     );
+    // The grown focus is enough for most of the stacks that need it (15 of 16).
     assert!(
-        refocused > 0 && widened > 0,
+        widened > 0 && refocused > 2 * widened,
         "{refocused} refocused, {widened} widened"
     );
 }
