@@ -32,6 +32,7 @@ class BakeOptions:
     iterations: int = None  # smoothing iterations
     mush: bool = True  # False: plain skinning (0 iterations)
     collisions: bool = True  # False: no self-intersection resolution
+    min_separation: float = None  # gap between colliding elements, fraction of the diagonal
     threads: int = None  # worker threads, 0 = all cores
     check: bool = True  # count intersecting pairs before and after
 
@@ -153,6 +154,8 @@ def _bind_deformer(character, options, lib):
     if not options.mush:
         settings.smoothing_iterations = 0
     settings.resolve_collisions = 1 if options.collisions else 0
+    if options.min_separation is not None:
+        settings.min_separation = options.min_separation
     if character.skinning_method == "dualQuaternion":
         settings.skinning_method = library.DM_SKINNING_DUAL_QUATERNION
     if options.threads is not None:
@@ -251,4 +254,7 @@ def _custom_data(options, lib):
         "iterations": -1 if options.iterations is None else int(options.iterations),
         "mush": bool(options.mush),
         "collisions": bool(options.collisions),
+        "min_separation": (
+            -1.0 if options.min_separation is None else float(options.min_separation)
+        ),
     }

@@ -5,6 +5,7 @@ message is printed and no output is left behind), 2 on bad arguments (argparse).
 """
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -48,6 +49,13 @@ def _parser():
     b.add_argument("--no-mush", action="store_true", help="plain skinning: 0 smoothing iterations")
     b.add_argument("--no-collisions", action="store_true", help="do not resolve self-intersections")
     b.add_argument(
+        "--min-separation",
+        type=float,
+        metavar="FRAC",
+        help="gap kept between colliding elements, as a fraction of the bounding-box diagonal "
+        "(default: the library's, 1e-4; keep it below the mesh's edge lengths)",
+    )
+    b.add_argument(
         "--threads", type=int, metavar="N", help="worker threads (default 0 = all cores)"
     )
     b.add_argument(
@@ -70,11 +78,15 @@ def _run_bake(args):
     """``bake``: options from ``args``, the bake, the summary on stdout."""
     if args.iterations is not None and args.iterations < 0:
         raise AdapterError("--iterations must be >= 0")
+    separation = args.min_separation
+    if separation is not None and not (math.isfinite(separation) and separation >= 0):
+        raise AdapterError(f"--min-separation must be a finite number >= 0, not {separation}")
     options = BakeOptions(
         frames=parse_frames(args.frames) if args.frames else None,
         iterations=args.iterations,
         mush=not args.no_mush,
         collisions=not args.no_collisions,
+        min_separation=separation,
         threads=args.threads,
         check=not args.no_check,
     )

@@ -108,3 +108,9 @@ def test_bad_frames_argument(tmp_path, rig_file):
     done = _run("bake", rig_file, "-o", "x.usda", "--frames", "5:2", cwd=tmp_path)
     assert done.returncode == 1 and "after the last" in done.stderr
     assert not (tmp_path / "x.usda").exists()
+
+
+def test_bad_min_separation_argument(tmp_path, rig_file):
+    done = _run("bake", rig_file, "-o", "x.usda", "--min-separation", "-1", cwd=tmp_path)
+    assert done.returncode == 1 and "--min-separation must be a finite number" in done.stderr
+    assert not (tmp_path / "x.usda").exists()

@@ -10,8 +10,10 @@ and asks the library's static check (``dm_deformer_find_self_intersections``) ab
 
 import pytest
 from conftest import CESIUM_MAN, MAKEHUMAN, require, run_bake
+from pxr import Sdf, Usd, UsdGeom
 
 from deltamush_usd import rig
+from deltamush_usd.cache import CUSTOM_DATA_KEY
 from deltamush_usd.deformer import Deformer
 from deltamush_usd.errors import AdapterError
 
@@ -101,3 +103,22 @@ def test_no_new_intersections_where_the_mush_has_none(tmp_path, input_path, fram
             f"while new pairs remain at {left}"
         )
     assert not left, f"new intersecting pairs left where the mush has none: {left}"
+
+
+def test_min_separation_reaches_the_library(tmp_path):
+    """A larger gap stops the colliding vertices elsewhere, and the cache layer records it."""
+    source = require(CESIUM_MAN)
+    mesh_path, frames = "/CesiumMan/Cesium_Man_0", (16, 16)
+    default = run_bake(source, tmp_path / "default.usda", frames)
+    wider = run_bake(source, tmp_path / "wider.usda", frames, min_separation=3e-3)
+    for summary in (default, wider):
+        (frame,) = summary.frames
+        assert frame.events > 0 and frame.new_pairs_after == 0, frame
+
+    def points(name):
+        stage = Usd.Stage.Open(str(tmp_path / name))
+        return UsdGeom.Mesh(stage.GetPrimAtPath(mesh_path)).GetPointsAttr().Get(16)
+
+    assert points("default.usda") != points("wider.usda")
+    cache = Sdf.Layer.FindOrOpen(str(tmp_path / "wider.cache.usda"))
+    assert abs(cache.customLayerData[CUSTOM_DATA_KEY]["min_separation"] - 3e-3) < 1e-9
