@@ -22,17 +22,6 @@ use deltamush::sweep::CollisionResolver;
 use deltamush::topology::Topology;
 use glam::Vec3;
 
-/// The stacks of the resolver's random-stack test: topology, rest (= mush), full result.
-fn stacks(count: usize) -> Vec<(Topology, Vec<Vec3>, Vec<Vec3>)> {
-    let mut rng = test_rng::Lcg(20261221);
-    (0..count)
-        .map(|_| {
-            let sheets = 2 + rng.below(3) as usize;
-            sheet_scenes::random_stack(&mut rng, sheets)
-        })
-        .collect()
-}
-
 /// One pass over every stack: wall time (ms), events, and intersecting pairs left (must be 0).
 fn resolve_all(
     scenes: &[(Topology, Vec<Vec3>, Vec<Vec3>)],
@@ -52,7 +41,8 @@ fn resolve_all(
 }
 
 fn main() {
-    let scenes = stacks(bench_env::number("DM_BENCH_SCENES", 100));
+    let scenes: Vec<_> =
+        sheet_scenes::random_stacks(bench_env::number("DM_BENCH_SCENES", 100)).collect();
     let runs: usize = bench_env::number("DM_BENCH_RUNS", 3);
     let separations: Vec<f32> = bench_env::list("DM_BENCH_SEPARATIONS", "1e-3,1e-2,3e-2");
     let fixed: f64 = bench_env::number("DM_BENCH_FIXED_TOLERANCE", 1e-4);

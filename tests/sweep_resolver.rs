@@ -14,8 +14,7 @@ use glam::{DVec3, Vec3};
 
 mod sheet_scenes;
 mod test_rng;
-use sheet_scenes::{random_stack, sheet, topology_of};
-use test_rng::Lcg;
+use sheet_scenes::{random_stacks, sheet, topology_of};
 
 /// Two sheets: A at z = 0 and B at `z_b`, slightly smaller and offset so no vertex of one
 /// lies exactly above an edge of the other.
@@ -225,12 +224,9 @@ fn a_sheet_moving_with_a_stopped_one_stops_too() {
 fn random_stacks_of_lifted_sheets_resolve_without_intersections() {
     // The resolver's promise on motions nobody designed: from a mush without intersections,
     // the result has none, however the sheets' stops interleave.
-    let mut rng = Lcg(20261221);
     let (mut resolved, mut events) = (0, 0);
     let (mut refocused, mut widened) = (0, 0);
-    for scene in 0..70 {
-        let count = 2 + rng.below(3) as usize;
-        let (topology, rest, full) = random_stack(&mut rng, count);
+    for (scene, (topology, rest, full)) in random_stacks(70).enumerate() {
         assert!(
             find_self_intersections(&topology, &rest).is_empty(),
             "scene {scene}"
@@ -253,7 +249,6 @@ fn random_stacks_of_lifted_sheets_resolve_without_intersections() {
     // Most scenes need resolving, with events to show for it, and the resolution's second
     // and third sweeps (on a grown focus, everywhere) have their turn (the first to need the
     // third is scene 69).
-    println!("{resolved} resolved, {events} events, {refocused} refocused, {widened} widened");
     assert!(
         resolved >= 15 && events > 100,
         "{resolved} scenes, {events} events"

@@ -79,3 +79,13 @@ pub fn random_stack(rng: &mut Lcg, count: usize) -> (Topology, Vec<Vec3>, Vec<Ve
     }
     (topology_of(&rest, &indices), rest, full)
 }
+
+/// The random stacks of the resolver's test and the separation bench, in order: `count` stacks
+/// of two to four sheets ([`random_stack`]) from one fixed seed.
+pub fn random_stacks(count: usize) -> impl Iterator<Item = (Topology, Vec<Vec3>, Vec<Vec3>)> {
+    let mut rng = Lcg(20261221);
+    (0..count).map(move |_| {
+        let sheets = 2 + rng.below(3) as usize;
+        random_stack(&mut rng, sheets)
+    })
+}
