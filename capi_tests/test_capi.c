@@ -411,6 +411,41 @@ static void test_mush_bends_and_points_agree(const tube *t) {
     dm_deformer_destroy(d);
 }
 
+static int compare_doubles(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double tube_distance(const tube *t, uint32_t a, uint32_t b) {
+    return max_distance(t->positions + 3 * a, t->positions + 3 * b, 1);
+}
+
+/* The tube's median edge length (the upper middle one) over its bounding-box diagonal,
+ * from its own rings: the edges along each ring and between consecutive rings. */
+static double tube_median_edge(const tube *t) {
+    enum { EDGES = RINGS * SEGS + (RINGS - 1) * SEGS };
+    double lengths[EDGES];
+    int n = 0;
+    for (int r = 0; r < RINGS; r++) {
+        for (int s = 0; s < SEGS; s++) {
+            uint32_t v = (uint32_t)(r * SEGS + s);
+            lengths[n++] = tube_distance(t, v, (uint32_t)(r * SEGS + (s + 1) % SEGS));
+            if (r + 1 < RINGS) lengths[n++] = tube_distance(t, v, v + SEGS);
+        }
+    }
+    qsort(lengths, EDGES, sizeof lengths[0], compare_doubles);
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int v = 0; v < VERTS; v++) {
+        for (int k = 0; k < 3; k++) {
+            lo[k] = fmin(lo[k], t->positions[3 * v + k]);
+            hi[k] = fmax(hi[k], t->positions[3 * v + k]);
+        }
+    }
+    double diagonal = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                           (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    return lengths[EDGES / 2] / diagonal;
+}
+
 static void test_topology_queries(const tube *t) {
     dm_deformer *d = bound_tube(t, 10, 0);
     dm_topology_info info;
@@ -438,6 +473,13 @@ static void test_topology_queries(const tube *t) {
     size_t pairs = 99;
     CHECK_STATUS(dm_deformer_find_self_intersections(d, t->positions, 0, NULL, 0, &pairs), DM_STATUS_OK);
     CHECK(pairs == 0);
+
+    float median = -1.0f;
+    CHECK_STATUS(dm_deformer_median_edge_length(d, &median), DM_STATUS_OK);
+    double expected_median = tube_median_edge(t);
+    CHECK(fabs(median - expected_median) <= 1e-5 * expected_median);
+    CHECK_STATUS(dm_deformer_median_edge_length(d, NULL), DM_STATUS_NULL_POINTER);
+    CHECK_STATUS(dm_deformer_median_edge_length(NULL, &median), DM_STATUS_NULL_POINTER);
     dm_deformer_destroy(d);
 }
 

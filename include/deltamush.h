@@ -58,7 +58,7 @@
 /**
  * Minor version: functions, statuses and appended struct fields added compatibly.
  */
-#define DM_VERSION_MINOR 0
+#define DM_VERSION_MINOR 1
 
 /**
  * Patch version: fixes only.
@@ -588,6 +588,17 @@ dm_status dm_deformer_find_self_intersections(const struct dm_deformer *d, const
  * `d` must be a live handle; `out` a writable `dm_topology_info`.
  */
 dm_status dm_deformer_topology(const struct dm_deformer *d, struct dm_topology_info *out);
+
+/**
+ * Writes the median polygon edge length of the welded rest mesh, relative to the rest
+ * bounding-box diagonal like every relative setting (0 without edges). Keep
+ * `dm_settings.min_separation` below it: a larger gap makes nearly every face a collision
+ * candidate of faces a few rings away, and a frame can take seconds to minutes. Since 1.1.
+ *
+ * # Safety
+ * `d` must be a live handle; `out` a writable `float`.
+ */
+dm_status dm_deformer_median_edge_length(const struct dm_deformer *d, float *out);
 
 /**
  * Lists the neighbours (welded ids, ascending) of welded vertex `vertex` through polygon

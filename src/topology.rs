@@ -195,6 +195,27 @@ impl Topology {
         mask
     }
 
+    /// The median length of the polygon edges in the rest pose, as a fraction of the rest
+    /// bounding-box diagonal (the unit of every relative setting); the upper of the two middle
+    /// lengths for an even count, 0 without edges or with a zero diagonal.
+    ///
+    /// The scale a collision `min_separation` should stay below: a larger gap makes nearly
+    /// every face a collision candidate of faces a few rings away, and a frame can take
+    /// seconds to minutes instead of milliseconds.
+    pub fn median_edge_fraction(&self) -> f32 {
+        let diagonal = f64::from(bbox_diagonal(&self.positions));
+        if self.edges.is_empty() || diagonal == 0.0 {
+            return 0.0;
+        }
+        let point = |v: u32| self.positions[v as usize].as_dvec3();
+        let mut lengths: Vec<f64> = (self.edges.iter())
+            .map(|&[a, b]| point(a).distance(point(b)))
+            .collect();
+        let middle = lengths.len() / 2;
+        let (_, median, _) = lengths.select_nth_unstable_by(middle, f64::total_cmp);
+        (*median / diagonal) as f32
+    }
+
     /// The counts of this topology.
     pub fn summary(&self) -> TopologySummary {
         TopologySummary {

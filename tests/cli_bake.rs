@@ -118,6 +118,15 @@ fn library_frame_with(
     (out, deformer.topology().clone(), deformer)
 }
 
+/// The welded topology of `character`'s rest mesh at the command's default weld tolerance.
+fn rest_topology(character: &Character) -> Topology {
+    let faces = FaceList {
+        sizes: None,
+        indices: &character.mesh.triangles,
+    };
+    Topology::build(&character.mesh.positions, faces, 1e-6).unwrap()
+}
+
 fn welded(topology: &Topology, positions: &[Vec3]) -> Vec<Vec3> {
     topology
         .representatives
@@ -273,15 +282,7 @@ fn obj_frames_and_report_counts_agree_with_the_library() {
             "t={time}"
         );
     }
-    let rest = Topology::build(
-        &character.mesh.positions,
-        FaceList {
-            sizes: None,
-            indices: &character.mesh.triangles,
-        },
-        1e-6,
-    )
-    .unwrap();
+    let rest = rest_topology(&character);
     let rest_pairs =
         find_self_intersections(&rest, &welded(&rest, &character.mesh.positions)).len();
     assert_eq!(
@@ -328,6 +329,34 @@ fn the_minimum_separation_reaches_the_library_and_the_report() {
     }
     // The larger gap stops the colliding vertices elsewhere.
     assert!(gltf_support::max_distance(&frames[0], &frames[1]) > 0.0);
+}
+
+#[test]
+fn a_separation_above_the_median_edge_is_warned_about_and_still_baked() {
+    // huesitos' median edge is about 0.12 of its diagonal (asserted below, from the library).
+    let path = data_dir().join("assets/huesitos.glb");
+    let character = load(&path);
+    let rest = rest_topology(&character);
+    let median = rest.median_edge_fraction();
+    assert!((0.1..0.15).contains(&median), "median edge {median}");
+    let dir = scratch("separation_warning");
+    let (out, report) = (dir.join("out.glb"), dir.join("report.json"));
+    let warned = |separation: &str| {
+        let args = ["bake", s(&path), "--out", s(&out), "--pose", "0.78"];
+        let more = ["--report", s(&report), "--min-separation", separation];
+        let output = deltamush(&[&args[..], &more[..]].concat());
+        assert!(output.status.success(), "{output:?}");
+        let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+        stderr.contains("is above the mesh's median edge length")
+    };
+    assert!(warned("0.2"));
+    let report: Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let reported = report["median_edge_length"].as_f64().map(|v| v as f32);
+    assert_eq!(reported, Some(median));
+    assert_eq!(report["frames"][0]["intersections"]["result_new"], 0);
+    assert!(!warned("0.1"));
+    assert!(!warned("1e-4"));
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -476,14 +505,15 @@ fn info_describes_topology_and_rest_intersections() {
     // Rest intersections as the library counts them (the README's 244 come from a
     // segment-triangle test; the library also counts touching pairs).
     let c = load(&path);
-    let faces = FaceList {
-        sizes: None,
-        indices: &c.mesh.triangles,
-    };
-    let rest = Topology::build(&c.mesh.positions, faces, 1e-6).unwrap();
+    let rest = rest_topology(&c);
     let pairs = find_self_intersections(&rest, &welded(&rest, &c.mesh.positions)).len();
     assert!((240..=250).contains(&pairs), "{pairs}");
     let line = format!("rest pose: {pairs} intersecting face pairs");
+    assert!(stdout.contains(&line), "{line:?} missing from:\n{stdout}");
+    let line = format!(
+        "median edge: {:.2e} of the diagonal",
+        rest.median_edge_fraction()
+    );
     assert!(stdout.contains(&line), "{line:?} missing from:\n{stdout}");
 }
 

@@ -37,6 +37,12 @@ dm_topology_info topology(const dm_deformer* d) {
     return info;
 }
 
+float median_edge_length(const dm_deformer* d) {
+    float median = 0.0f;
+    check(dm_deformer_median_edge_length(d, &median), "dm_deformer_median_edge_length");
+    return median;
+}
+
 void vertex_neighbors(const dm_deformer* d, std::uint32_t vertex, std::vector<std::uint32_t>& out) {
     std::size_t count = 0;
     out.resize(out.capacity() > 0 ? out.capacity() : 16);

@@ -56,6 +56,9 @@ float default_weld_tolerance();
 /// dm_deformer_topology.
 dm_topology_info topology(const dm_deformer* d);
 
+/// dm_deformer_median_edge_length: the median edge over the rest bounding-box diagonal.
+float median_edge_length(const dm_deformer* d);
+
 /// dm_deformer_vertex_neighbors into `out` (resized to the neighbour count).
 void vertex_neighbors(const dm_deformer* d, std::uint32_t vertex, std::vector<std::uint32_t>& out);
 

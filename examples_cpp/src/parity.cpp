@@ -137,12 +137,73 @@ std::string vertex_count_how(const LoadedMesh& loaded, std::size_t merged) {
     return how.str();
 }
 
+/// Whether the library sees exactly OpenMesh's mesh: no copies, no dropped faces, no welds.
+bool same_as_openmesh(const LoadedMesh& loaded, const ExpectedTopology& e, std::size_t merged) {
+    const std::size_t dropped = e.face_count - loaded.mesh.n_faces();
+    return loaded.duplicated_vertex_count() == 0 && dropped == 0 && merged == 0;
+}
+
+/// OpenMesh's median edge length (the upper middle one) over its bounding-box diagonal.
+double openmesh_median_edge(const Mesh& m) {
+    std::vector<double> lengths;
+    for (auto eh : m.edges()) lengths.push_back(m.calc_edge_length(eh));
+    if (lengths.empty()) return 0.0;
+    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+    Mesh::Point lo = m.point(*m.vertices_begin()), hi = lo;
+    for (auto vh : m.vertices()) {
+        lo.minimize(m.point(vh));
+        hi.maximize(m.point(vh));
+    }
+    return lengths[lengths.size() / 2] / (hi - lo).norm();
+}
+
+/// The median edge length (the upper middle one) over the bounding-box diagonal of the
+/// library's vertices, from OpenMesh's edges in library ids (the neighbour sets) and each
+/// library vertex at the position of the first file vertex welded into it.
+double mapped_median_edge(const MeshArrays& arrays, const std::vector<std::uint32_t>& map,
+                          const ExpectedTopology& e) {
+    std::vector<std::size_t> first(e.neighbors.size(), map.size());
+    for (std::size_t i = map.size(); i-- > 0;) first[map[i]] = i;
+    auto point = [&](std::uint32_t v) { return &arrays.positions[3 * first[v]]; };
+    std::vector<double> lengths;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (std::uint32_t v = 0; v < e.neighbors.size(); ++v) {
+        const float* p = point(v);
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::min(lo[k], double(p[k]));
+            hi[k] = std::max(hi[k], double(p[k]));
+        }
+        for (auto n : e.neighbors[v]) {
+            if (n < v) continue;
+            const float* q = point(n);
+            lengths.push_back(std::hypot(double(p[0]) - q[0], double(p[1]) - q[1], double(p[2]) - q[2]));
+        }
+    }
+    if (lengths.empty()) return 0.0;
+    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+    return lengths[lengths.size() / 2] / std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+}
+
+/// Compares the median edge length over the diagonal (`dm_deformer_median_edge_length`):
+/// OpenMesh's own when the library sees exactly OpenMesh's mesh, else mapped; the two agree
+/// to single precision.
+void compare_median_edge(std::ostream& out, Tally& tally, double expected, const std::string& how,
+                         float library) {
+    const bool ok = std::fabs(library - expected) <= 1e-5 * expected;
+    if (!ok) ++tally.mismatches;
+    std::ostringstream left;
+    left << expected << " (" << how << ")";
+    out << "  " << std::left << std::setw(24) << "median edge / diagonal" << "openmesh "
+        << std::setw(34) << left.str() << "library " << std::setw(8) << library << ' '
+        << (ok ? "ok" : "MISMATCH") << '\n';
+}
+
 /// The expected counts: OpenMesh's own when the library sees exactly OpenMesh's mesh (no
 /// copies, no dropped faces, no welds), else OpenMesh's elements mapped to library ids.
 void compare_counts(std::ostream& out, Tally& tally, const LoadedMesh& loaded,
                     const ExpectedTopology& e, const dm_topology_info& info, std::size_t merged) {
     const std::size_t dropped = e.face_count - loaded.mesh.n_faces();
-    const bool same_mesh = loaded.duplicated_vertex_count() == 0 && dropped == 0 && merged == 0;
+    const bool same_mesh = same_as_openmesh(loaded, e, merged);
     const NativeCounts n = native_counts(loaded.mesh);
     const std::string src = same_mesh ? "openmesh's own" : "mapped";
     compare(out, tally, "vertices", loaded.mesh.n_vertices() - loaded.duplicated_vertex_count() - merged,
@@ -178,6 +239,10 @@ std::size_t compare_pass(std::ostream& out, const LoadedMesh& loaded, const Mesh
     const std::size_t merged = check_weld_map(out, tally, arrays, map, tolerance);
     const ExpectedTopology e = expected_topology(loaded, map, info.vertex_count);
     compare_counts(out, tally, loaded, e, info, merged);
+    const bool same_mesh = same_as_openmesh(loaded, e, merged);
+    const double median = same_mesh ? openmesh_median_edge(loaded.mesh) : mapped_median_edge(arrays, map, e);
+    compare_median_edge(out, tally, median, same_mesh ? "openmesh's own" : "mapped",
+                        median_edge_length(d.get()));
     compare_neighbors(out, tally, d.get(), e);
     out << "  (library also reports " << info.triangle_count << " triangles, "
         << info.boundary_loop_count << " boundary loops)\n";

@@ -536,6 +536,27 @@ pub unsafe extern "C" fn dm_deformer_topology(
     })
 }
 
+/// Writes the median polygon edge length of the welded rest mesh, relative to the rest
+/// bounding-box diagonal like every relative setting (0 without edges). Keep
+/// `dm_settings.min_separation` below it: a larger gap makes nearly every face a collision
+/// candidate of faces a few rings away, and a frame can take seconds to minutes. Since 1.1.
+///
+/// # Safety
+/// `d` must be a live handle; `out` a writable `float`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dm_deformer_median_edge_length(
+    d: *const dm_deformer,
+    out: *mut f32,
+) -> dm_status {
+    call(|| {
+        // SAFETY: forwarded contract of this function.
+        let d = unsafe { handle_ref(d)? };
+        let median = d.inner.topology().median_edge_fraction();
+        // SAFETY: forwarded contract of this function.
+        unsafe { io::write_out(out, median, "out") }
+    })
+}
+
 /// Lists the neighbours (welded ids, ascending) of welded vertex `vertex` through polygon
 /// edges. `*count` receives their number (size query with `out` NULL;
 /// `DM_STATUS_BUFFER_TOO_SMALL` when `capacity` is too small). Errors: `vertex` out of range.

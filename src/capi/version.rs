@@ -3,7 +3,7 @@
 /// Major version of the C ABI: changes only with incompatible changes.
 pub const DM_VERSION_MAJOR: u32 = 1;
 /// Minor version: functions, statuses and appended struct fields added compatibly.
-pub const DM_VERSION_MINOR: u32 = 0;
+pub const DM_VERSION_MINOR: u32 = 1;
 /// Patch version: fixes only.
 pub const DM_VERSION_PATCH: u32 = 0;
 

@@ -10,6 +10,7 @@ intersecting triangle pairs of UsdSkel's own skinning ("before") and of the resu
 """
 
 import math
+import sys
 import time as clock
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -164,6 +165,24 @@ def _bind_deformer(character, options, lib):
     return deformer
 
 
+def _separation_warnings(characters, deformers, options):
+    """A warning for each character whose median edge is shorter than the minimum
+    separation asked for: such a gap makes nearly every face a collision candidate of faces a
+    few rings away, and a frame may take seconds to minutes."""
+    if not options.collisions or options.min_separation is None:
+        return []
+    warnings = []
+    for character, deformer in zip(characters, deformers):
+        median = deformer.median_edge_length()
+        if options.min_separation > median:
+            warnings.append(
+                f"{character.root.GetPath()}: min_separation {options.min_separation:g} is "
+                f"above its median edge length ({median:.2e} of the diagonal); frames may "
+                "take seconds to minutes: keep it below the edge lengths"
+            )
+    return warnings
+
+
 def bake(input_path, output_path, options=None, progress=True):
     """Bakes ``input_path`` into the stage ``output_path`` and its cache layer.
 
@@ -188,7 +207,11 @@ def bake(input_path, output_path, options=None, progress=True):
     deformers = []
     try:
         deformers.extend(_bind_deformer(c, options, lib) for c in characters)
+        slow = _separation_warnings(characters, deformers, options)
+        for warning in slow if progress else ():
+            print(f"warning: {warning}", file=sys.stderr)
         summary = _bake_frames(characters, deformers, times, cache, options, progress)
+        summary.warnings.extend(slow)
     finally:
         for deformer in deformers:
             deformer.close()

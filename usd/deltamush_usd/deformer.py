@@ -126,6 +126,14 @@ class Deformer:
         self._call("dm_deformer_topology", self._handle, ctypes.byref(info))
         return {name: getattr(info, name) for name, _ in info._fields_ if name != "struct_size"}
 
+    def median_edge_length(self):
+        """The median edge length of the welded rest mesh, as a fraction of its bounding-box
+        diagonal (the unit of ``min_separation``, which should stay below it)."""
+        self._require_open()
+        median = ctypes.c_float()
+        self._call("dm_deformer_median_edge_length", self._handle, ctypes.byref(median))
+        return median.value
+
     def self_intersections(self, positions):
         """The intersecting triangle pairs of the mesh at ``positions`` (packed
         ``array('f')``, one xyz per input vertex), as a set of ``(i, j)`` with ``i < j``."""

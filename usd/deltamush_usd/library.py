@@ -165,6 +165,7 @@ _PROTOTYPES = {
         ],
     ),
     "dm_deformer_topology": (_status, [_deformer_p, ctypes.POINTER(TopologyInfo)]),
+    "dm_deformer_median_edge_length": (_status, [_deformer_p, _c_float_p]),
 }
 
 

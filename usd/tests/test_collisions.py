@@ -122,3 +122,38 @@ def test_min_separation_reaches_the_library(tmp_path):
     assert points("default.usda") != points("wider.usda")
     cache = Sdf.Layer.FindOrOpen(str(tmp_path / "wider.cache.usda"))
     assert abs(cache.customLayerData[CUSTOM_DATA_KEY]["min_separation"] - 3e-3) < 1e-9
+    # 3e-3 is below CesiumMan's median edge (about 1.1e-2 of the diagonal): no warning.
+    assert not [w for w in wider.warnings if "median edge" in w], wider.warnings
+
+
+def test_median_edge_length_is_the_welded_meshs():
+    """The library's median edge, relative to the diagonal, from the polygon edges welded by
+    position (the upper middle length), computed here from the rest points."""
+    source = require(CESIUM_MAN)
+    (character,) = rig.read_characters(rig.open_stage(source))
+    ids, adjacent = _neighbours(character)
+    points = [None] * len(adjacent)
+    for v, w in enumerate(ids):
+        points[w] = character.rest_points[3 * v : 3 * v + 3]
+    lengths = sorted(
+        sum((points[a][c] - points[b][c]) ** 2 for c in range(3)) ** 0.5
+        for a, near in enumerate(adjacent)
+        for b in near
+        if a < b
+    )
+    extent = [max(p[c] for p in points) - min(p[c] for p in points) for c in range(3)]
+    expected = lengths[len(lengths) // 2] / sum(e * e for e in extent) ** 0.5
+    with Deformer(character.rest_points, character.face_sizes, character.face_indices) as d:
+        assert d.median_edge_length() == pytest.approx(expected, rel=1e-5)
+
+
+def test_a_separation_above_the_median_edge_warns_and_bakes(tmp_path):
+    """2e-2 is above CesiumMan's median edge: the bake says it will be slow, and still
+    resolves the frame."""
+    source = require(CESIUM_MAN)
+    summary = run_bake(source, tmp_path / "thick.usda", (16, 16), min_separation=2e-2)
+    (frame,) = summary.frames
+    assert frame.events > 0 and frame.new_pairs_after == 0, frame
+    slow = [w for w in summary.warnings if "above its median edge length" in w]
+    assert len(slow) == 1, summary.warnings
+    assert any(line == f"warning: {slow[0]}" for line in summary.lines())

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use deltamush::gltf_import::{Character, GltfSource};
+use deltamush::topology::Topology;
 
 use crate::CliResult;
 use crate::cli::{BakeArgs, DeformArgs};
@@ -159,6 +160,7 @@ pub fn run_job(job: Job) -> CliResult<()> {
         },
         vertices: character.mesh.positions.len(),
         welded_vertices: stages.topology().vertex_count(),
+        median_edge_length: stages.topology().median_edge_fraction(),
         triangles: character.mesh.triangle_count(),
         joints: character.joints.len(),
         rest_intersections: rest,
@@ -202,6 +204,23 @@ fn print_header(
         character.mesh.primitives.len(),
         character.joints.len()
     );
+    if let Some(warning) = separation_warning(&job.deform, stages.topology()) {
+        eprintln!("warning: {warning}");
+    }
+}
+
+/// Why `args`' minimum separation will be slow on `topology`, if it is above the mesh's
+/// median edge length (see [`Topology::median_edge_fraction`]).
+fn separation_warning(args: &DeformArgs, topology: &Topology) -> Option<String> {
+    let median = topology.median_edge_fraction();
+    (!args.no_collisions && args.min_separation > median).then(|| {
+        format!(
+            "--min-separation {} is above the mesh's median edge length ({median:.2e} of the \
+             diagonal): nearly every face becomes a collision candidate of faces a few rings \
+             away, and a frame may take seconds to minutes; keep it below the edge lengths",
+            args.min_separation
+        )
+    })
 }
 
 /// Evaluates every time, with a progress bar.

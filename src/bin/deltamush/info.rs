@@ -97,6 +97,10 @@ fn print_skin(character: &Character, weld: f32) -> CliResult<()> {
         s.isolated_vertex_count,
         s.degenerate_face_count
     );
+    println!(
+        "  median edge: {:.2e} of the diagonal (keep --min-separation below it)",
+        topology.median_edge_fraction()
+    );
     let pairs = intersecting_pairs(&topology, &mesh.positions);
     println!("  rest pose: {} intersecting face pairs", pairs.len());
     Ok(())

@@ -82,6 +82,9 @@ pub struct Report {
     pub vertices: usize,
     /// Vertices after welding by position.
     pub welded_vertices: usize,
+    /// Median edge length of the welded rest mesh (fraction of the bounding-box diagonal):
+    /// keep `settings.min_separation` below it.
+    pub median_edge_length: f32,
     /// Triangles.
     pub triangles: usize,
     /// Joints of the skin.
