@@ -169,14 +169,17 @@ def _separation_warnings(characters, deformers, options):
     """A warning for each character whose median edge is shorter than the minimum
     separation asked for: such a gap makes nearly every face a collision candidate of faces a
     few rings away, and a frame may take seconds to minutes."""
-    if not options.collisions or options.min_separation is None:
+    if not options.collisions:
         return []
     warnings = []
     for character, deformer in zip(characters, deformers):
+        separation = options.min_separation
+        if separation is None:
+            separation = deformer.default_settings().min_separation
         median = deformer.median_edge_length()
-        if options.min_separation > median:
+        if separation > median:
             warnings.append(
-                f"{character.root.GetPath()}: min_separation {options.min_separation:g} is "
+                f"{character.root.GetPath()}: min_separation {separation:g} is "
                 f"above its median edge length ({median:.2e} of the diagonal); frames may "
                 "take seconds to minutes: keep it below the edge lengths"
             )
