@@ -590,8 +590,9 @@ dm_status dm_deformer_find_self_intersections(const struct dm_deformer *d, const
 dm_status dm_deformer_topology(const struct dm_deformer *d, struct dm_topology_info *out);
 
 /**
- * Writes the median polygon edge length of the welded rest mesh, relative to the rest
- * bounding-box diagonal like every relative setting (0 without edges). Keep
+ * Writes the median polygon edge length of the welded rest mesh as a fraction of the rest
+ * bounding-box diagonal, like every relative setting (the upper middle length for an even
+ * count; 0 without edges or with a zero diagonal). Keep
  * `dm_settings.min_separation` below it: a larger gap makes nearly every face a collision
  * candidate of faces a few rings away, and a frame can take seconds to minutes. Since 1.1.
  *

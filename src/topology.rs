@@ -195,14 +195,15 @@ impl Topology {
         mask
     }
 
-    /// The median length of the polygon edges in the rest pose, as a fraction of the rest
-    /// bounding-box diagonal (the unit of every relative setting); the upper of the two middle
-    /// lengths for an even count, 0 without edges or with a zero diagonal.
+    /// The median length of the polygon edges in the rest pose, **as a fraction of the rest
+    /// bounding-box diagonal** (the unit of every relative setting, `min_separation`
+    /// included); the upper of the two middle lengths for an even count, 0 without edges or
+    /// with a zero diagonal.
     ///
     /// The scale a collision `min_separation` should stay below: a larger gap makes nearly
     /// every face a collision candidate of faces a few rings away, and a frame can take
     /// seconds to minutes instead of milliseconds.
-    pub fn median_edge_fraction(&self) -> f32 {
+    pub fn median_edge_length(&self) -> f32 {
         let diagonal = f64::from(bbox_diagonal(&self.positions));
         if self.edges.is_empty() || diagonal == 0.0 {
             return 0.0;

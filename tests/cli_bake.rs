@@ -337,7 +337,7 @@ fn a_separation_above_the_median_edge_is_warned_about_and_still_baked() {
     let path = data_dir().join("assets/huesitos.glb");
     let character = load(&path);
     let rest = rest_topology(&character);
-    let median = rest.median_edge_fraction();
+    let median = rest.median_edge_length();
     assert!((0.1..0.15).contains(&median), "median edge {median}");
     let dir = scratch("separation_warning");
     let (out, report) = (dir.join("out.glb"), dir.join("report.json"));
@@ -512,7 +512,7 @@ fn info_describes_topology_and_rest_intersections() {
     assert!(stdout.contains(&line), "{line:?} missing from:\n{stdout}");
     let line = format!(
         "median edge: {:.2e} of the diagonal",
-        rest.median_edge_fraction()
+        rest.median_edge_length()
     );
     assert!(stdout.contains(&line), "{line:?} missing from:\n{stdout}");
 }

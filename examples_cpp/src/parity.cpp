@@ -10,6 +10,7 @@
 #include <iomanip>
 #include <ostream>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 namespace dmom {
@@ -143,18 +144,25 @@ bool same_as_openmesh(const LoadedMesh& loaded, const ExpectedTopology& e, std::
     return loaded.duplicated_vertex_count() == 0 && dropped == 0 && merged == 0;
 }
 
+/// The upper middle of `lengths` over `diagonal`, as the library defines its median edge
+/// (0 without lengths or with a zero diagonal).
+double median_over(std::vector<double> lengths, double diagonal) {
+    if (lengths.empty() || diagonal == 0.0) return 0.0;
+    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+    return lengths[lengths.size() / 2] / diagonal;
+}
+
 /// OpenMesh's median edge length (the upper middle one) over its bounding-box diagonal.
 double openmesh_median_edge(const Mesh& m) {
+    if (m.n_vertices() == 0) return 0.0;
     std::vector<double> lengths;
     for (auto eh : m.edges()) lengths.push_back(m.calc_edge_length(eh));
-    if (lengths.empty()) return 0.0;
-    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
     Mesh::Point lo = m.point(*m.vertices_begin()), hi = lo;
     for (auto vh : m.vertices()) {
         lo.minimize(m.point(vh));
         hi.maximize(m.point(vh));
     }
-    return lengths[lengths.size() / 2] / (hi - lo).norm();
+    return median_over(std::move(lengths), (hi - lo).norm());
 }
 
 /// The median edge length (the upper middle one) over the bounding-box diagonal of the
@@ -179,9 +187,7 @@ double mapped_median_edge(const MeshArrays& arrays, const std::vector<std::uint3
             lengths.push_back(std::hypot(double(p[0]) - q[0], double(p[1]) - q[1], double(p[2]) - q[2]));
         }
     }
-    if (lengths.empty()) return 0.0;
-    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
-    return lengths[lengths.size() / 2] / std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    return median_over(std::move(lengths), std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]));
 }
 
 /// Compares the median edge length over the diagonal (`dm_deformer_median_edge_length`):
@@ -189,7 +195,7 @@ double mapped_median_edge(const MeshArrays& arrays, const std::vector<std::uint3
 /// to single precision.
 void compare_median_edge(std::ostream& out, Tally& tally, double expected, const std::string& how,
                          float library) {
-    const bool ok = std::fabs(library - expected) <= 1e-5 * expected;
+    const bool ok = std::fabs(library - expected) <= 1e-5 * expected || library == expected;
     if (!ok) ++tally.mismatches;
     std::ostringstream left;
     left << expected << " (" << how << ")";

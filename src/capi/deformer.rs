@@ -536,8 +536,9 @@ pub unsafe extern "C" fn dm_deformer_topology(
     })
 }
 
-/// Writes the median polygon edge length of the welded rest mesh, relative to the rest
-/// bounding-box diagonal like every relative setting (0 without edges). Keep
+/// Writes the median polygon edge length of the welded rest mesh as a fraction of the rest
+/// bounding-box diagonal, like every relative setting (the upper middle length for an even
+/// count; 0 without edges or with a zero diagonal). Keep
 /// `dm_settings.min_separation` below it: a larger gap makes nearly every face a collision
 /// candidate of faces a few rings away, and a frame can take seconds to minutes. Since 1.1.
 ///
@@ -551,7 +552,7 @@ pub unsafe extern "C" fn dm_deformer_median_edge_length(
     call(|| {
         // SAFETY: forwarded contract of this function.
         let d = unsafe { handle_ref(d)? };
-        let median = d.inner.topology().median_edge_fraction();
+        let median = d.inner.topology().median_edge_length();
         // SAFETY: forwarded contract of this function.
         unsafe { io::write_out(out, median, "out") }
     })

@@ -148,11 +148,11 @@ fn median_edge_is_relative_to_the_rest_diagonal() {
     // A 3-4-5 triangle: edges 3, 4, 5, bounding-box diagonal 5.
     let triangle = [v(0., 0., 0.), v(3., 0., 0.), v(0., 4., 0.)];
     let t = tris(&triangle, &[0, 1, 2]).unwrap();
-    assert!((t.median_edge_fraction() - 0.8).abs() < 1e-6);
+    assert!((t.median_edge_length() - 0.8).abs() < 1e-6);
     // Scaled by 8 it is the same fraction.
     let scaled: Vec<Vec3> = triangle.iter().map(|&p| p * 8.0).collect();
     let t = tris(&scaled, &[0, 1, 2]).unwrap();
-    assert!((t.median_edge_fraction() - 0.8).abs() < 1e-6);
+    assert!((t.median_edge_length() - 0.8).abs() < 1e-6);
     // Two quads of width 1 and height 3: four edges of length 1, three of length 3, so the
     // median is 1 (of a diagonal sqrt(13)) whatever order the lengths come in.
     let positions: Vec<Vec3> = (0..6)
@@ -160,10 +160,24 @@ fn median_edge_is_relative_to_the_rest_diagonal() {
         .collect();
     let t = polys(&positions, &[4, 4], &[0, 1, 4, 3, 1, 2, 5, 4]).unwrap();
     assert_eq!(t.edges.len(), 7);
-    assert!((t.median_edge_fraction() - 1.0 / 13f32.sqrt()).abs() < 1e-6);
+    assert!((t.median_edge_length() - 1.0 / 13f32.sqrt()).abs() < 1e-6);
+    // One quad of width 1 and height 3: lengths 1, 1, 3, 3, an even count, so the upper
+    // middle one, 3, of a diagonal sqrt(10).
+    let quad = [v(0., 0., 0.), v(1., 0., 0.), v(1., 3., 0.), v(0., 3., 0.)];
+    let t = polys(&quad, &[4], &[0, 1, 2, 3]).unwrap();
+    assert_eq!(t.edges.len(), 4);
+    assert!((t.median_edge_length() - 3.0 / 10f32.sqrt()).abs() < 1e-6);
     // Only a degenerate face: no edge.
     let t = tris(&[v(0., 0., 0.), v(1., 0., 0.)], &[0, 1, 1]).unwrap();
-    assert_eq!(t.median_edge_fraction(), 0.0);
+    assert_eq!(t.median_edge_length(), 0.0);
+    // Three coincident corners kept apart (welding off): edges, but a zero diagonal.
+    let faces = FaceList {
+        sizes: None,
+        indices: &[0, 1, 2],
+    };
+    let t = Topology::build(&[v(1., 1., 1.); 3], faces, -1.0).unwrap();
+    assert_eq!(t.edges.len(), 3);
+    assert_eq!(t.median_edge_length(), 0.0);
 }
 
 #[test]

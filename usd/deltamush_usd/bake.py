@@ -167,8 +167,9 @@ def _bind_deformer(character, options, lib):
 
 def _separation_warnings(characters, deformers, options):
     """A warning for each character whose median edge is shorter than the minimum
-    separation asked for: such a gap makes nearly every face a collision candidate of faces a
-    few rings away, and a frame may take seconds to minutes."""
+    separation in use: such a gap makes nearly every face a collision candidate of faces a
+    few rings away, and a frame may take seconds to minutes (a mesh without edges, median 0,
+    has nothing to collide)."""
     if not options.collisions:
         return []
     warnings = []
@@ -177,7 +178,7 @@ def _separation_warnings(characters, deformers, options):
         if separation is None:
             separation = deformer.default_settings().min_separation
         median = deformer.median_edge_length()
-        if separation > median:
+        if 0 < median < separation:
             warnings.append(
                 f"{character.root.GetPath()}: min_separation {separation:g} is "
                 f"above its median edge length ({median:.2e} of the diagonal); frames may "

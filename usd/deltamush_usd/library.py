@@ -18,6 +18,10 @@ from deltamush_usd.errors import AdapterError
 #: Major ABI version this binding was written against (``dm_version() >> 16``).
 ABI_MAJOR = 1
 
+#: Oldest minor version of that major one with every function the adapter calls (1.1 added
+#: ``dm_deformer_median_edge_length``).
+ABI_MINOR = 1
+
 #: Environment variable naming the library file to load.
 LIBRARY_ENV = "DELTAMUSH_LIBRARY"
 
@@ -222,6 +226,22 @@ def _declare(lib):
         function.argtypes = argtypes
 
 
+def _check_version(lib, path):
+    """Fails unless the library's C ABI is ``ABI_MAJOR.x`` with ``x >= ABI_MINOR``."""
+    try:
+        lib.dm_version.restype = ctypes.c_uint32
+        lib.dm_version.argtypes = []
+    except AttributeError:
+        raise AdapterError(f"{path} does not export dm_version: not the deltamush library") from None
+    version = lib.dm_version()
+    major, minor = version >> 16, (version >> 8) & 0xFF
+    if major != ABI_MAJOR or minor < ABI_MINOR:
+        raise AdapterError(
+            f"{path} has C ABI version {major}.{minor}, this adapter needs "
+            f"{ABI_MAJOR}.{ABI_MINOR} or a later {ABI_MAJOR}.x"
+        )
+
+
 _LOADED = None
 
 
@@ -239,10 +259,8 @@ def load():
         lib = ctypes.CDLL(str(path))
     except OSError as error:
         raise AdapterError(f"cannot load the deltamush library {path}: {error}") from None
+    _check_version(lib, path)
     _declare(lib)
-    major = lib.dm_version() >> 16
-    if major != ABI_MAJOR:
-        raise AdapterError(f"{path} has C ABI version {major}.x, this adapter needs {ABI_MAJOR}.x")
     _LOADED = lib
     return lib
 

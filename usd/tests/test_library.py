@@ -82,3 +82,31 @@ def test_missing_library_is_a_clear_error(monkeypatch, tmp_path):
     monkeypatch.setattr(library, "_LOADED", None)
     with pytest.raises(AdapterError, match="deltamush library was not found"):
         library.load()
+
+
+class _FakeVersion:
+    """Stands in for a library's ``dm_version`` (ctypes sets attributes on it)."""
+
+    def __init__(self, value):
+        self.value = value
+
+    def __call__(self):
+        return self.value
+
+
+class _FakeLibrary:
+    def __init__(self, major, minor):
+        self.dm_version = _FakeVersion(major << 16 | minor << 8)
+
+
+@pytest.mark.parametrize(
+    "major,minor,accepted",
+    [(1, 0, False), (1, library.ABI_MINOR, True), (1, 9, True), (0, 9, False), (2, 0, False)],
+)
+def test_only_a_library_with_every_function_is_loaded(major, minor, accepted):
+    fake = _FakeLibrary(major, minor)
+    if accepted:
+        library._check_version(fake, "libfake.so")
+    else:
+        with pytest.raises(AdapterError, match=f"has C ABI version {major}.{minor}, this adapter"):
+            library._check_version(fake, "libfake.so")

@@ -160,7 +160,7 @@ pub fn run_job(job: Job) -> CliResult<()> {
         },
         vertices: character.mesh.positions.len(),
         welded_vertices: stages.topology().vertex_count(),
-        median_edge_length: stages.topology().median_edge_fraction(),
+        median_edge_length: stages.topology().median_edge_length(),
         triangles: character.mesh.triangle_count(),
         joints: character.joints.len(),
         rest_intersections: rest,
@@ -210,10 +210,12 @@ fn print_header(
 }
 
 /// Why `args`' minimum separation will be slow on `topology`, if it is above the mesh's
-/// median edge length (see [`Topology::median_edge_fraction`]).
+/// median edge length (see [`Topology::median_edge_length`]; a mesh without edges, median 0,
+/// has nothing to collide).
 fn separation_warning(args: &DeformArgs, topology: &Topology) -> Option<String> {
-    let median = topology.median_edge_fraction();
-    (!args.no_collisions && args.min_separation > median).then(|| {
+    let median = topology.median_edge_length();
+    let slow = median > 0.0 && args.min_separation > median;
+    (!args.no_collisions && slow).then(|| {
         format!(
             "--min-separation {} is above the mesh's median edge length ({median:.2e} of the \
              diagonal): nearly every face becomes a collision candidate of faces a few rings \

@@ -99,7 +99,7 @@ fn print_skin(character: &Character, weld: f32) -> CliResult<()> {
     );
     println!(
         "  median edge: {:.2e} of the diagonal (keep --min-separation below it)",
-        topology.median_edge_fraction()
+        topology.median_edge_length()
     );
     let pairs = intersecting_pairs(&topology, &mesh.positions);
     println!("  rest pose: {} intersecting face pairs", pairs.len());
