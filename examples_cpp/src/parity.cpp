@@ -21,17 +21,23 @@ struct Tally {
     std::size_t mismatches = 0;
 };
 
+/// Prints one compared row (OpenMesh's expected value, the library's, whether they agree) and
+/// counts a mismatch; the library's column is 8 wide, followed by a space when it is full.
+void print_row(std::ostream& out, Tally& tally, const char* what, const std::string& expected,
+               const std::string& library, bool ok) {
+    if (!ok) ++tally.mismatches;
+    out << "  " << std::left << std::setw(24) << what << "openmesh " << std::setw(34) << expected
+        << "library " << std::setw(8) << library << (library.size() < 8 ? "" : " ")
+        << (ok ? "ok" : "MISMATCH") << '\n';
+}
+
 /// Prints one compared quantity; `how` says how the expected value follows from OpenMesh.
 void compare(std::ostream& out, Tally& tally, const char* what, std::size_t expected,
              std::size_t library, const std::string& how = "") {
-    const bool ok = expected == library;
-    if (!ok) ++tally.mismatches;
     std::ostringstream left;
     left << expected;
     if (!how.empty()) left << " (" << how << ")";
-    out << "  " << std::left << std::setw(24) << what << "openmesh " << std::setw(34)
-        << left.str() << "library " << std::setw(8) << library << (ok ? "ok" : "MISMATCH")
-        << '\n';
+    print_row(out, tally, what, left.str(), std::to_string(library), expected == library);
 }
 
 /// Compares every library vertex's neighbour set; prints the first few differences.
@@ -196,20 +202,18 @@ double mapped_median_edge(const MeshArrays& arrays, const std::vector<std::uint3
 void compare_median_edge(std::ostream& out, Tally& tally, double expected, const std::string& how,
                          float library) {
     const bool ok = std::fabs(library - expected) <= 1e-5 * expected || library == expected;
-    if (!ok) ++tally.mismatches;
-    std::ostringstream left;
+    std::ostringstream left, right;
     left << expected << " (" << how << ")";
-    out << "  " << std::left << std::setw(24) << "median edge / diagonal" << "openmesh "
-        << std::setw(34) << left.str() << "library " << std::setw(8) << library << ' '
-        << (ok ? "ok" : "MISMATCH") << '\n';
+    right << library;
+    print_row(out, tally, "median edge / diagonal", left.str(), right.str(), ok);
 }
 
-/// The expected counts: OpenMesh's own when the library sees exactly OpenMesh's mesh (no
-/// copies, no dropped faces, no welds), else OpenMesh's elements mapped to library ids.
+/// The expected counts: OpenMesh's own when the library sees exactly OpenMesh's mesh
+/// (`same_mesh`, from `same_as_openmesh`), else OpenMesh's elements mapped to library ids.
 void compare_counts(std::ostream& out, Tally& tally, const LoadedMesh& loaded,
-                    const ExpectedTopology& e, const dm_topology_info& info, std::size_t merged) {
+                    const ExpectedTopology& e, const dm_topology_info& info, std::size_t merged,
+                    bool same_mesh) {
     const std::size_t dropped = e.face_count - loaded.mesh.n_faces();
-    const bool same_mesh = same_as_openmesh(loaded, e, merged);
     const NativeCounts n = native_counts(loaded.mesh);
     const std::string src = same_mesh ? "openmesh's own" : "mapped";
     compare(out, tally, "vertices", loaded.mesh.n_vertices() - loaded.duplicated_vertex_count() - merged,
@@ -244,8 +248,8 @@ std::size_t compare_pass(std::ostream& out, const LoadedMesh& loaded, const Mesh
     const auto map = weld_map(d.get(), arrays.vertex_count());
     const std::size_t merged = check_weld_map(out, tally, arrays, map, tolerance);
     const ExpectedTopology e = expected_topology(loaded, map, info.vertex_count);
-    compare_counts(out, tally, loaded, e, info, merged);
     const bool same_mesh = same_as_openmesh(loaded, e, merged);
+    compare_counts(out, tally, loaded, e, info, merged, same_mesh);
     const double median = same_mesh ? openmesh_median_edge(loaded.mesh) : mapped_median_edge(arrays, map, e);
     compare_median_edge(out, tally, median, same_mesh ? "openmesh's own" : "mapped",
                         median_edge_length(d.get()));

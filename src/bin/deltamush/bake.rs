@@ -4,7 +4,6 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use deltamush::gltf_import::{Character, GltfSource};
-use deltamush::topology::Topology;
 
 use crate::CliResult;
 use crate::cli::{BakeArgs, DeformArgs};
@@ -144,6 +143,10 @@ pub fn run_job(job: Job) -> CliResult<()> {
         Stages::new(&character, &job.deform).map_err(|e| format!("{}: {}", job.name, e.message))?;
     let label = animation_label(&character, animation);
     print_header(&job, &character, &stages, label.as_deref(), times.len());
+    let median_edge = stages.topology().median_edge_length();
+    if let Some(warning) = separation_warning(&job.deform, median_edge) {
+        eprintln!("warning: {warning}");
+    }
     let frames = evaluate_frames(&mut stages, &character, animation, &times)?;
     let rest = stages.rest_pairs().len();
     let report = Report {
@@ -160,7 +163,7 @@ pub fn run_job(job: Job) -> CliResult<()> {
         },
         vertices: character.mesh.positions.len(),
         welded_vertices: stages.topology().vertex_count(),
-        median_edge_length: stages.topology().median_edge_length(),
+        median_edge_length: median_edge,
         triangles: character.mesh.triangle_count(),
         joints: character.joints.len(),
         rest_intersections: rest,
@@ -204,16 +207,12 @@ fn print_header(
         character.mesh.primitives.len(),
         character.joints.len()
     );
-    if let Some(warning) = separation_warning(&job.deform, stages.topology()) {
-        eprintln!("warning: {warning}");
-    }
 }
 
-/// Why `args`' minimum separation will be slow on `topology`, if it is above the mesh's
-/// median edge length (see [`Topology::median_edge_length`]; a mesh without edges, median 0,
-/// has nothing to collide).
-fn separation_warning(args: &DeformArgs, topology: &Topology) -> Option<String> {
-    let median = topology.median_edge_length();
+/// Why `args`' minimum separation will be slow on a mesh of median edge length `median`
+/// (`Topology::median_edge_length`), if it is above it (a mesh without edges, median 0, has
+/// nothing to collide).
+fn separation_warning(args: &DeformArgs, median: f32) -> Option<String> {
     let slow = median > 0.0 && args.min_separation > median;
     (!args.no_collisions && slow).then(|| {
         format!(
