@@ -30,6 +30,13 @@ pub struct Frame {
 }
 
 impl Frame {
+    /// The world axes.
+    pub const IDENTITY: Self = Self {
+        tangent: Vec3A::X,
+        bitangent: Vec3A::Y,
+        normal: Vec3A::Z,
+    };
+
     /// Coordinates of the world vector `v` in this frame (`Fᵀ v`).
     pub fn to_local(&self, v: Vec3A) -> Vec3A {
         Vec3A::new(
@@ -86,48 +93,117 @@ impl FrameBuilder {
 
     /// The frame of vertex `v` on `points` (one per welded vertex).
     pub fn frame(&self, points: &[Vec3A], v: usize) -> Frame {
+        let normal = self.unit_normal(points, v, self.corner_normal_sum(points, v));
+        frame_of(normal, self.tangent(points, v, normal))
+    }
+
+    /// The frames of the vertices `first..first + frames.len()` on `points`, stage by stage
+    /// over the block (every normal sum, then every normalisation, then every tangent), each
+    /// bit for bit [`FrameBuilder::frame`]'s. A vertex's frame is one long chain of
+    /// dependent square roots and divisions; taken a stage at a time, those of different
+    /// vertices overlap in the processor (at 53k vertices, restoring took about 0.7 times as
+    /// long as vertex by vertex).
+    fn frames_of_block(&self, points: &[Vec3A], first: usize, frames: &mut [Frame]) {
+        let vertices = first..first + frames.len();
+        for (f, v) in frames.iter_mut().zip(vertices.clone()) {
+            f.normal = self.corner_normal_sum(points, v);
+        }
+        for (f, v) in frames.iter_mut().zip(vertices.clone()) {
+            f.normal = self.unit_normal(points, v, f.normal);
+        }
+        for (f, v) in frames.iter_mut().zip(vertices) {
+            *f = frame_of(f.normal, self.tangent(points, v, f.normal));
+        }
+    }
+
+    /// Calls `f(v, frame)` for every vertex `v` of `first..first + count` with its frame on
+    /// `points`, the frames made a block at a time ([`FrameBuilder::frames_of_block`]).
+    fn for_each_frame(
+        &self,
+        points: &[Vec3A],
+        first: usize,
+        count: usize,
+        mut f: impl FnMut(usize, &Frame),
+    ) {
+        let mut frames = [Frame::IDENTITY; FRAME_BLOCK];
+        for start in (first..first + count).step_by(FRAME_BLOCK) {
+            let block = &mut frames[..FRAME_BLOCK.min(first + count - start)];
+            self.frames_of_block(points, start, block);
+            for (k, frame) in block.iter().enumerate() {
+                f(start + k, frame);
+            }
+        }
+    }
+
+    /// The sum over the polygon corners at `v` of `(s_next − s_v) × (s_prev − s_v)`.
+    #[inline]
+    fn corner_normal_sum(&self, points: &[Vec3A], v: usize) -> Vec3A {
         let here = points[v];
         let corners =
             &self.corners[self.corner_offsets[v] as usize..self.corner_offsets[v + 1] as usize];
-        let mut normal = Vec3A::ZERO;
-        for &[next, prev] in corners {
-            normal += (points[next as usize] - here).cross(points[prev as usize] - here);
-        }
-        let neighbours = &self.neighbor_indices
-            [self.neighbor_offsets[v] as usize..self.neighbor_offsets[v + 1] as usize];
-        let normal = unit(normal).unwrap_or_else(|| fallback_normal(points, here, neighbours));
-        let tangent = neighbours
+        corners.iter().fold(Vec3A::ZERO, |normal, &[next, prev]| {
+            normal + (points[next as usize] - here).cross(points[prev as usize] - here)
+        })
+    }
+
+    /// The neighbours of `v`.
+    #[inline]
+    fn neighbours(&self, v: usize) -> &[u32] {
+        &self.neighbor_indices
+            [self.neighbor_offsets[v] as usize..self.neighbor_offsets[v + 1] as usize]
+    }
+
+    /// `sum` (of [`FrameBuilder::corner_normal_sum`]) normalised, or the fallback normal of
+    /// `v` when it vanishes.
+    #[inline]
+    fn unit_normal(&self, points: &[Vec3A], v: usize, sum: Vec3A) -> Vec3A {
+        unit(sum).unwrap_or_else(|| fallback_normal(points, points[v], self.neighbours(v)))
+    }
+
+    /// The tangent of `v` for the unit `normal`: the direction to its first usable neighbour
+    /// in the normal's plane, else any vector perpendicular to the normal.
+    #[inline]
+    fn tangent(&self, points: &[Vec3A], v: usize, normal: Vec3A) -> Vec3A {
+        let here = points[v];
+        self.neighbours(v)
             .iter()
             .find_map(|&n| {
                 let e = points[n as usize] - here;
                 unit(e - normal * normal.dot(e))
             })
-            .unwrap_or_else(|| normal.any_orthonormal_vector());
-        Frame {
-            tangent,
-            bitangent: normal.cross(tangent),
-            normal,
-        }
+            .unwrap_or_else(|| normal.any_orthonormal_vector())
     }
 
     /// Delta vectors `d_i = F_iᵀ (rest_i − mush_i)`, frames taken on `mush`.
     pub fn deltas(&self, rest: &[Vec3A], mush: &[Vec3A], out: &mut [Vec3A], parallel: bool) {
         for_each_chunk(parallel, out, |first, chunk| {
-            for (i, d) in chunk.iter_mut().enumerate() {
-                let v = first + i;
-                *d = self.frame(mush, v).to_local(rest[v] - mush[v]);
-            }
+            self.for_each_frame(mush, first, chunk.len(), |v, frame| {
+                chunk[v - first] = frame.to_local(rest[v] - mush[v]);
+            });
         });
     }
 
     /// Restores positions `out_i = mush_i + F_i d_i` with frames taken on `mush`.
     pub fn restore(&self, mush: &[Vec3A], deltas: &[Vec3A], out: &mut [Vec3], parallel: bool) {
         for_each_chunk(parallel, out, |first, chunk| {
-            let rows = first..first + chunk.len();
-            for ((o, v), &d) in chunk.iter_mut().zip(rows.clone()).zip(&deltas[rows]) {
-                *o = (mush[v] + self.frame(mush, v).to_world(d)).into();
-            }
+            self.for_each_frame(mush, first, chunk.len(), |v, frame| {
+                chunk[v - first] = (mush[v] + frame.to_world(deltas[v])).into();
+            });
         });
+    }
+}
+
+/// Vertices whose frames [`FrameBuilder::frames_of_block`] makes together: enough for the
+/// processor to overlap their chains, few enough to stay in registers and L1.
+const FRAME_BLOCK: usize = 16;
+
+/// The frame of a unit `normal` and a unit `tangent` perpendicular to it.
+#[inline]
+fn frame_of(normal: Vec3A, tangent: Vec3A) -> Frame {
+    Frame {
+        tangent,
+        bitangent: normal.cross(tangent),
+        normal,
     }
 }
 

@@ -114,22 +114,67 @@ impl SmoothingOperator {
         let here = src[rows.clone()].iter();
         for (((d, &p), &a), span) in dst.iter_mut().zip(here).zip(&self.steps[rows]).zip(offsets) {
             let range = span[0] as usize..span[1] as usize;
-            let columns = &self.columns[range.clone()];
-            let average = if UNIFORM {
-                let sum = columns
-                    .iter()
-                    .fold(Vec3A::ZERO, |s, &c| s + src[c as usize]);
-                sum * (1.0 / columns.len().max(1) as f32)
+            let weights: &[f32] = if UNIFORM {
+                &[]
             } else {
-                let weights = &self.weights[range];
-                columns
-                    .iter()
-                    .zip(weights)
-                    .fold(Vec3A::ZERO, |s, (&c, &w)| s + w * src[c as usize])
+                &self.weights[range.clone()]
             };
+            let average = row_average::<UNIFORM>(src, &self.columns[range], weights);
             *d = p + a * (average - p);
         }
     }
+}
+
+/// The weighted average of `src` over one row's `columns` (the mean when `UNIFORM`, when
+/// `weights` is not read; 0 for an empty row). The rows of triangle, quad and triangulated
+/// quad meshes (3 to 8 neighbours) take a loop of fixed length, unrolled: the same sums in
+/// the same order, without a loop whose length changes from one row to the next (at 53k
+/// vertices an iteration took about 0.75 times as long).
+#[inline(always)]
+fn row_average<const UNIFORM: bool>(src: &[Vec3A], columns: &[u32], weights: &[f32]) -> Vec3A {
+    match columns.len() {
+        3 => fixed_row_average::<UNIFORM, 3>(src, columns, weights),
+        4 => fixed_row_average::<UNIFORM, 4>(src, columns, weights),
+        5 => fixed_row_average::<UNIFORM, 5>(src, columns, weights),
+        6 => fixed_row_average::<UNIFORM, 6>(src, columns, weights),
+        7 => fixed_row_average::<UNIFORM, 7>(src, columns, weights),
+        8 => fixed_row_average::<UNIFORM, 8>(src, columns, weights),
+        n if UNIFORM => neighbour_sum(src, columns) * (1.0 / n.max(1) as f32),
+        _ => weighted_sum(src, columns, weights),
+    }
+}
+
+/// [`row_average`] of a row of exactly `N` neighbours.
+#[inline(always)]
+fn fixed_row_average<const UNIFORM: bool, const N: usize>(
+    src: &[Vec3A],
+    columns: &[u32],
+    weights: &[f32],
+) -> Vec3A {
+    let columns: &[u32; N] = columns.try_into().expect("a row of N neighbours");
+    if UNIFORM {
+        neighbour_sum(src, columns) * (1.0 / N as f32)
+    } else {
+        let weights: &[f32; N] = weights.try_into().expect("a weight per neighbour");
+        weighted_sum(src, columns, weights)
+    }
+}
+
+/// `Σ src[c_j]` over `columns`, in order.
+#[inline(always)]
+fn neighbour_sum(src: &[Vec3A], columns: &[u32]) -> Vec3A {
+    columns
+        .iter()
+        .fold(Vec3A::ZERO, |s, &c| s + src[c as usize])
+}
+
+/// `Σ w_j src[c_j]` over `columns` and `weights`, in order.
+#[inline(always)]
+fn weighted_sum(src: &[Vec3A], columns: &[u32], weights: &[f32]) -> Vec3A {
+    columns
+        .iter()
+        .zip(weights)
+        .fold(Vec3A::ZERO, |s, (&c, &w)| s + w * src[c as usize])
 }
 
 /// `step * mask_i` per welded vertex, 0 where pinned or without neighbours.

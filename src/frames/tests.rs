@@ -13,17 +13,51 @@ fn build(positions: &[Vec3], sizes: Option<&[u32]>, indices: &[u32]) -> (Topolog
 
 /// A bumpy 4 x 4 grid of quads, wound counter-clockwise seen from +Z.
 fn bumpy_grid() -> (Topology, Vec<Vec3A>) {
-    let positions: Vec<Vec3> = (0..16)
-        .map(|i| Vec3::new((i % 4) as f32, (i / 4) as f32, ((i * 7) % 5) as f32 * 0.1))
+    bumpy_grid_of(4)
+}
+
+/// A bumpy `side` x `side` grid of quads, wound counter-clockwise seen from +Z.
+fn bumpy_grid_of(side: u32) -> (Topology, Vec<Vec3A>) {
+    let positions: Vec<Vec3> = (0..side * side)
+        .map(|i| {
+            Vec3::new(
+                (i % side) as f32,
+                (i / side) as f32,
+                ((i * 7) % 5) as f32 * 0.1,
+            )
+        })
         .collect();
     let mut indices = Vec::new();
-    for y in 0..3 {
-        for x in 0..3 {
-            let i = y * 4 + x;
-            indices.extend([i, i + 1, i + 5, i + 4]);
+    for y in 0..side - 1 {
+        for x in 0..side - 1 {
+            let i = y * side + x;
+            indices.extend([i, i + 1, i + side + 1, i + side]);
         }
     }
-    build(&positions, Some(&[4; 9]), &indices)
+    let quads = vec![4; ((side - 1) * (side - 1)) as usize];
+    build(&positions, Some(&quads), &indices)
+}
+
+/// Two triangles folded flat onto each other (normals cancel), a 2-gon, an isolated vertex,
+/// and a vertex whose neighbours all coincide with it; welded, or not with a negative
+/// `weld_tolerance`.
+fn degenerate_mesh(weld_tolerance: f32) -> (Topology, Vec<Vec3A>) {
+    let positions = [
+        Vec3::ZERO,
+        Vec3::X,
+        Vec3::Y,
+        Vec3::new(9.0, 9.0, 9.0),
+        Vec3::new(3.0, 0.0, 0.0),
+        Vec3::new(3.0, 0.0, 0.0),
+        Vec3::new(3.0, 0.0, 0.0),
+    ];
+    let faces = FaceList {
+        sizes: Some(&[3, 3, 2, 3]),
+        indices: &[0, 1, 2, 0, 2, 1, 3, 4, 4, 5, 6],
+    };
+    let t = Topology::build(&positions, faces, weld_tolerance).unwrap();
+    let p = t.positions.iter().map(|&p| p.into()).collect();
+    (t, p)
 }
 
 fn assert_orthonormal(f: &Frame) {
@@ -90,33 +124,49 @@ fn deltas_restore_the_rest_points() {
 }
 
 #[test]
+fn restore_and_deltas_take_the_frames_of_frame_bit_for_bit() {
+    // 71 x 71 = 5,041 vertices: more than one parallel chunk, the last chunk and the last
+    // block of frames partial.
+    for (t, rest) in [
+        bumpy_grid_of(71),
+        bumpy_grid(),
+        degenerate_mesh(DEFAULT_WELD_TOLERANCE),
+        degenerate_mesh(-1.0),
+    ] {
+        let frames = FrameBuilder::new(&t);
+        let mush: Vec<Vec3A> = (rest.iter().enumerate())
+            .map(|(i, &x)| x * Vec3A::new(0.9, 1.1, 0.5) + Vec3A::splat((i % 3) as f32 * 0.01))
+            .collect();
+        let n = rest.len();
+        let bits = |v: Vec3A| v.to_array().map(f32::to_bits);
+        for parallel in [false, true] {
+            let mut deltas = vec![Vec3A::ZERO; n];
+            frames.deltas(&rest, &mush, &mut deltas, parallel);
+            let mut out = vec![Vec3::ZERO; n];
+            frames.restore(&mush, &rest, &mut out, parallel);
+            for v in 0..n {
+                let frame = frames.frame(&mush, v);
+                assert_eq!(
+                    bits(deltas[v]),
+                    bits(frame.to_local(rest[v] - mush[v])),
+                    "{v}"
+                );
+                let restored = mush[v] + frame.to_world(rest[v]);
+                assert_eq!(bits(out[v].into()), bits(restored), "{v}");
+            }
+        }
+    }
+}
+
+#[test]
 fn degenerate_vertices_get_finite_frames() {
-    // Two triangles folded flat onto each other (normals cancel), a 2-gon, an isolated vertex,
-    // and a vertex whose neighbours all coincide with it.
-    let positions = [
-        Vec3::ZERO,
-        Vec3::X,
-        Vec3::Y,
-        Vec3::new(9.0, 9.0, 9.0),
-        Vec3::new(3.0, 0.0, 0.0),
-        Vec3::new(3.0, 0.0, 0.0),
-        Vec3::new(3.0, 0.0, 0.0),
-    ];
-    let (t, p) = build(
-        &positions,
-        Some(&[3, 3, 2, 3]),
-        &[0, 1, 2, 0, 2, 1, 3, 4, 4, 5, 6],
-    );
-    let faces = FaceList {
-        sizes: Some(&[3, 3, 2, 3]),
-        indices: &[0, 1, 2, 0, 2, 1, 3, 4, 4, 5, 6],
-    };
-    let unwelded = Topology::build(&positions, faces, -1.0).unwrap();
-    let unwelded_points: Vec<Vec3A> = positions.iter().map(|&x| x.into()).collect();
-    for (t, p) in [(&t, &p), (&unwelded, &unwelded_points)] {
-        let frames = FrameBuilder::new(t);
+    for (t, p) in [
+        degenerate_mesh(DEFAULT_WELD_TOLERANCE),
+        degenerate_mesh(-1.0),
+    ] {
+        let frames = FrameBuilder::new(&t);
         for v in 0..t.vertex_count() {
-            assert_orthonormal(&frames.frame(p, v));
+            assert_orthonormal(&frames.frame(&p, v));
         }
     }
 }

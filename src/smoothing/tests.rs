@@ -175,3 +175,58 @@ fn isolated_vertices_do_not_move() {
     op.iterate(&src, &mut dst, false);
     assert_eq!(dst[3], src[3]);
 }
+
+/// Wheels of 3 to 12 triangles around a centre (its row has that many neighbours, the rim
+/// vertices' rows 3), their points off the plane, and an isolated vertex (an empty row).
+fn wheels() -> Topology {
+    let (mut positions, mut indices) = (Vec::new(), Vec::new());
+    for spokes in 3..=12u32 {
+        let centre = positions.len() as u32;
+        let at = Vec3::new(spokes as f32 * 3.0, 0.0, 0.0);
+        positions.push(at + Vec3::Z * 0.3);
+        for k in 0..spokes {
+            let angle = k as f32 * std::f32::consts::TAU / spokes as f32;
+            let wobble = ((k * 7 + spokes) % 5) as f32 * 0.05;
+            positions.push(at + Vec3::new(angle.cos(), angle.sin(), wobble));
+            indices.extend([centre, centre + 1 + k, centre + 1 + (k + 1) % spokes]);
+        }
+    }
+    positions.push(Vec3::new(-5.0, 1.0, 2.0));
+    let faces = FaceList {
+        sizes: None,
+        indices: &indices,
+    };
+    Topology::build(&positions, faces, DEFAULT_WELD_TOLERANCE).unwrap()
+}
+
+#[test]
+fn every_row_length_gives_the_plain_loops_result_bit_for_bit() {
+    let t = wheels();
+    let lengths: Vec<usize> = (0..t.vertex_count() as u32)
+        .map(|v| t.neighbors(v).len())
+        .collect();
+    assert!((0..=12).all(|n| n == 1 || n == 2 || lengths.contains(&n)));
+    let src = points(&t);
+    for weights in [
+        SmoothingWeights::Uniform,
+        SmoothingWeights::Cotangent,
+        SmoothingWeights::EdgeLength,
+    ] {
+        let op = SmoothingOperator::new(&t, &settings(weights, 0.7)).unwrap();
+        let mut dst = vec![Vec3A::NAN; src.len()];
+        op.iterate(&src, &mut dst, false);
+        for (v, &p) in src.iter().enumerate() {
+            let (columns, row_weights) = op.row(v);
+            let average = if weights == SmoothingWeights::Uniform {
+                let sum = (columns.iter()).fold(Vec3A::ZERO, |s, &c| s + src[c as usize]);
+                sum * (1.0 / columns.len().max(1) as f32)
+            } else {
+                let terms = columns.iter().zip(row_weights);
+                terms.fold(Vec3A::ZERO, |s, (&c, &w)| s + w * src[c as usize])
+            };
+            let expected = p + op.step(v) * (average - p);
+            let bits = |x: Vec3A| x.to_array().map(f32::to_bits);
+            assert_eq!(bits(dst[v]), bits(expected), "{weights:?}, vertex {v}");
+        }
+    }
+}
