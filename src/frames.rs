@@ -30,8 +30,8 @@ pub struct Frame {
 }
 
 impl Frame {
-    /// The world axes.
-    pub const IDENTITY: Self = Self {
+    /// The world axes (what a block of frames holds before it is made).
+    const IDENTITY: Self = Self {
         tangent: Vec3A::X,
         bitangent: Vec3A::Y,
         normal: Vec3A::Z,
@@ -194,7 +194,7 @@ impl FrameBuilder {
 }
 
 /// Vertices whose frames [`FrameBuilder::frames_of_block`] makes together: enough for the
-/// processor to overlap their chains, few enough to stay in registers and L1.
+/// processor to overlap their chains, few enough for the block to stay in L1.
 const FRAME_BLOCK: usize = 16;
 
 /// The frame of a unit `normal` and a unit `tangent` perpendicular to it.

@@ -125,11 +125,12 @@ impl SmoothingOperator {
     }
 }
 
-/// The weighted average of `src` over one row's `columns` (the mean when `UNIFORM`, when
-/// `weights` is not read; 0 for an empty row). The rows of triangle, quad and triangulated
-/// quad meshes (3 to 8 neighbours) take a loop of fixed length, unrolled: the same sums in
-/// the same order, without a loop whose length changes from one row to the next (at 53k
-/// vertices an iteration took about 0.75 times as long).
+/// The weighted average of `src` over one row's `columns` (the plain mean when `UNIFORM`, in
+/// which case `weights` is not read; zero for an empty row). The rows of triangle, quad and
+/// triangulated quad meshes (3 to 8 neighbours) take a loop of fixed length, unrolled: the
+/// same sums in the same order, without a loop whose length changes from one row to the
+/// next (at 53k vertices a uniform iteration took about 0.75 times as long, a cotangent one
+/// about 0.95).
 #[inline(always)]
 fn row_average<const UNIFORM: bool>(src: &[Vec3A], columns: &[u32], weights: &[f32]) -> Vec3A {
     match columns.len() {
@@ -151,7 +152,9 @@ fn fixed_row_average<const UNIFORM: bool, const N: usize>(
     columns: &[u32],
     weights: &[f32],
 ) -> Vec3A {
-    let columns: &[u32; N] = columns.try_into().expect("a row of N neighbours");
+    let columns: &[u32; N] = columns
+        .try_into()
+        .expect("a row of as many neighbours as the match chose");
     if UNIFORM {
         neighbour_sum(src, columns) * (1.0 / N as f32)
     } else {

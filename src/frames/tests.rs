@@ -123,36 +123,73 @@ fn deltas_restore_the_rest_points() {
     }
 }
 
+/// The frame of `v` computed vertex by vertex in one pass, as `FrameBuilder::frame` did
+/// before frames were made in blocks: the reference the block path must equal bit for bit.
+fn reference_frame(frames: &FrameBuilder, points: &[Vec3A], v: usize) -> Frame {
+    let here = points[v];
+    let corners =
+        &frames.corners[frames.corner_offsets[v] as usize..frames.corner_offsets[v + 1] as usize];
+    let mut normal = Vec3A::ZERO;
+    for &[next, prev] in corners {
+        normal += (points[next as usize] - here).cross(points[prev as usize] - here);
+    }
+    let neighbours = &frames.neighbor_indices
+        [frames.neighbor_offsets[v] as usize..frames.neighbor_offsets[v + 1] as usize];
+    let normal = unit(normal).unwrap_or_else(|| fallback_normal(points, here, neighbours));
+    let tangent = neighbours
+        .iter()
+        .find_map(|&n| {
+            let e = points[n as usize] - here;
+            unit(e - normal * normal.dot(e))
+        })
+        .unwrap_or_else(|| normal.any_orthonormal_vector());
+    Frame {
+        tangent,
+        bitangent: normal.cross(tangent),
+        normal,
+    }
+}
+
 #[test]
-fn restore_and_deltas_take_the_frames_of_frame_bit_for_bit() {
+fn frames_deltas_and_restore_equal_the_vertex_by_vertex_frames_bit_for_bit() {
     // 71 x 71 = 5,041 vertices: more than one parallel chunk, the last chunk and the last
-    // block of frames partial.
-    for (t, rest) in [
+    // block of frames partial. The degenerate meshes at their own points too (coinciding
+    // neighbours, the fold whose normals cancel), then moved.
+    let meshes = [
         bumpy_grid_of(71),
         bumpy_grid(),
         degenerate_mesh(DEFAULT_WELD_TOLERANCE),
         degenerate_mesh(-1.0),
-    ] {
-        let frames = FrameBuilder::new(&t);
-        let mush: Vec<Vec3A> = (rest.iter().enumerate())
+    ];
+    let bits = |v: Vec3A| v.to_array().map(f32::to_bits);
+    let frame_bits = |f: &Frame| [f.tangent, f.bitangent, f.normal].map(bits);
+    for (t, rest) in &meshes {
+        let frames = FrameBuilder::new(t);
+        let moved: Vec<Vec3A> = (rest.iter().enumerate())
             .map(|(i, &x)| x * Vec3A::new(0.9, 1.1, 0.5) + Vec3A::splat((i % 3) as f32 * 0.01))
             .collect();
         let n = rest.len();
-        let bits = |v: Vec3A| v.to_array().map(f32::to_bits);
-        for parallel in [false, true] {
-            let mut deltas = vec![Vec3A::ZERO; n];
-            frames.deltas(&rest, &mush, &mut deltas, parallel);
-            let mut out = vec![Vec3::ZERO; n];
-            frames.restore(&mush, &rest, &mut out, parallel);
-            for v in 0..n {
-                let frame = frames.frame(&mush, v);
-                assert_eq!(
-                    bits(deltas[v]),
-                    bits(frame.to_local(rest[v] - mush[v])),
-                    "{v}"
-                );
-                let restored = mush[v] + frame.to_world(rest[v]);
-                assert_eq!(bits(out[v].into()), bits(restored), "{v}");
+        for mush in [rest, &moved] {
+            for parallel in [false, true] {
+                let mut deltas = vec![Vec3A::ZERO; n];
+                frames.deltas(rest, mush, &mut deltas, parallel);
+                let mut out = vec![Vec3::ZERO; n];
+                frames.restore(mush, rest, &mut out, parallel);
+                for v in 0..n {
+                    let frame = reference_frame(&frames, mush, v);
+                    assert_eq!(
+                        frame_bits(&frames.frame(mush, v)),
+                        frame_bits(&frame),
+                        "{v}"
+                    );
+                    assert_eq!(
+                        bits(deltas[v]),
+                        bits(frame.to_local(rest[v] - mush[v])),
+                        "{v}"
+                    );
+                    let restored = mush[v] + frame.to_world(rest[v]);
+                    assert_eq!(bits(out[v].into()), bits(restored), "{v}");
+                }
             }
         }
     }

@@ -177,7 +177,9 @@ fn isolated_vertices_do_not_move() {
 }
 
 /// Wheels of 3 to 12 triangles around a centre (its row has that many neighbours, the rim
-/// vertices' rows 3), their points off the plane, and an isolated vertex (an empty row).
+/// vertices' rows 3), their points off the plane; a lone triangle (rows of 2); and an
+/// isolated vertex (an empty row). No row has 1 neighbour: every polygon corner gives its
+/// vertex two.
 fn wheels() -> Topology {
     let (mut positions, mut indices) = (Vec::new(), Vec::new());
     for spokes in 3..=12u32 {
@@ -191,6 +193,13 @@ fn wheels() -> Topology {
             indices.extend([centre, centre + 1 + k, centre + 1 + (k + 1) % spokes]);
         }
     }
+    let lone = positions.len() as u32;
+    positions.extend([
+        Vec3::new(-3.0, 0.0, 0.0),
+        Vec3::new(-2.0, 0.5, 0.1),
+        Vec3::Y * 2.0,
+    ]);
+    indices.extend([lone, lone + 1, lone + 2]);
     positions.push(Vec3::new(-5.0, 1.0, 2.0));
     let faces = FaceList {
         sizes: None,
@@ -205,7 +214,7 @@ fn every_row_length_gives_the_plain_loops_result_bit_for_bit() {
     let lengths: Vec<usize> = (0..t.vertex_count() as u32)
         .map(|v| t.neighbors(v).len())
         .collect();
-    assert!((0..=12).all(|n| n == 1 || n == 2 || lengths.contains(&n)));
+    assert!((0..=12).all(|n| n == 1 || lengths.contains(&n)));
     let src = points(&t);
     for weights in [
         SmoothingWeights::Uniform,
