@@ -15,7 +15,6 @@ from pxr import Sdf, Usd, UsdGeom
 from deltamush_usd import rig
 from deltamush_usd.cache import CUSTOM_DATA_KEY
 from deltamush_usd.deformer import Deformer
-from deltamush_usd.errors import AdapterError
 
 CASES = [
     # CesiumMan's walk: the shared asset README lists 101 LBS pairs at t = 0.531 s (frame 16).
@@ -86,22 +85,12 @@ def test_no_new_intersections_where_the_mush_has_none(tmp_path, input_path, fram
     assert free_mush, "the mush intersects itself at every frame tested: pick other frames"
 
     plain = run_bake(source, tmp_path / "plain.usda", frames, collisions=False)
-    try:
-        resolved = run_bake(source, tmp_path / "resolved.usda", frames)
-    except AdapterError as error:
-        if "not yet implemented" not in str(error):
-            raise
-        pytest.xfail(f"collision resolution has not landed in the library: {error}")
+    resolved = run_bake(source, tmp_path / "resolved.usda", frames)
     by_time = {f.time: f for f in resolved.frames}
     plain_by_time = {f.time: f for f in plain.frames}
     # Non-vacuous: without resolution, Delta Mush does intersect at some of these frames.
     assert any(plain_by_time[t].new_pairs_after > 0 for t in free_mush)
     left = {t: by_time[t].new_pairs_after for t in free_mush if by_time[t].new_pairs_after}
-    if left and all(by_time[t].events == 0 for t in left):
-        pytest.xfail(
-            "collision resolution has not landed in the library: it resolved no events "
-            f"while new pairs remain at {left}"
-        )
     assert not left, f"new intersecting pairs left where the mush has none: {left}"
 
 
