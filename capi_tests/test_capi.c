@@ -312,6 +312,22 @@ static void test_evaluate_errors(const tube *t) {
     CHECK_STATUS(dm_deformer_evaluate_points(d, points, 0, out, 0), DM_STATUS_NON_FINITE);
     CHECK_STATUS(dm_deformer_evaluate_points(d, NULL, 0, out, 0), DM_STATUS_NULL_POINTER);
 
+    /* Finite input too large for single precision once skinned (the tube's top, z = 2,
+       scaled by 3e38) or smoothed (neighbours of +-3e38 summed): an error, and the output
+       keeps what it held. */
+    for (int i = 0; i < VERTS * 3; i++) out[i] = 7.0f;
+    identity(bones);
+    identity(bones + 16);
+    bones[16] = bones[16 + 5] = bones[16 + 10] = 3e38f;
+    CHECK_STATUS(dm_deformer_evaluate(d, bones, 2, out, 0), DM_STATUS_NON_FINITE);
+    memcpy(points, t->positions, sizeof points);
+    for (int i = 0; i < VERTS; i++) points[3 * i] = (i % 2) ? 3e38f : -3e38f;
+    CHECK_STATUS(dm_deformer_evaluate_points(d, points, 0, out, 0), DM_STATUS_NON_FINITE);
+    for (int i = 0; i < VERTS * 3; i++) CHECK(out[i] == 7.0f);
+    char message[512];
+    dm_last_error_message(message, sizeof message);
+    CHECK(strstr(message, "single precision") != NULL);
+
     dm_collision_report report;
     CHECK_STATUS(dm_deformer_collision_report(d, NULL), DM_STATUS_NULL_POINTER);
     report.struct_size = 4;

@@ -512,8 +512,9 @@ dm_status dm_deformer_bind(struct dm_deformer *d, const struct dm_settings *sett
  * 4x4 floats); the skinning matrix of bone j is `world_j * inverse_bind_j`. Writes one
  * position per input vertex to `out_positions`, `out_stride` bytes apart (0 = packed),
  * welded duplicates identically. Allocates nothing once warmed up. Errors: NULL pointers,
- * not bound, no skin, a bone count that differs from the skin's, NaN/Inf matrices, a bad
- * stride.
+ * not bound, no skin, a bone count that differs from the skin's, NaN/Inf matrices, finite
+ * matrices so large that a position overflows single precision (`DM_STATUS_NON_FINITE`;
+ * nothing is written), a bad stride.
  *
  * # Safety
  * `d` must be a live handle; `bone_matrices` must hold `16 * bone_count` floats;
@@ -525,7 +526,8 @@ dm_status dm_deformer_evaluate(struct dm_deformer *d, const float *bone_matrices
  * Evaluates from points already deformed by the host (one per input vertex, `in_stride`
  * bytes apart; 0 = packed): smooths them, restores the deltas and resolves collisions.
  * Writes like `dm_deformer_evaluate`. Errors: NULL pointers, not bound, NaN/Inf points,
- * bad strides.
+ * finite points so large that the result overflows single precision
+ * (`DM_STATUS_NON_FINITE`; nothing is written), bad strides.
  *
  * # Safety
  * `d` must be a live handle; `deformed_points` must hold `vertex_count` records of

@@ -131,6 +131,9 @@ struct Bound {
     /// The mush as the collision resolver takes it (filled only when it runs).
     mush_points: Vec<Vec3>,
     positions: Vec<Vec3>,
+    /// The longest rest point and the longest delta (Euclidean lengths), for
+    /// [`pose_may_overflow`].
+    rest_reach: (f32, f32),
 }
 
 /// A Delta Mush deformer for one rest mesh.
@@ -234,8 +237,11 @@ impl Deformer {
             mush: vec![Vec3A::ZERO; n],
             mush_points: vec![Vec3::ZERO; n],
             positions: self.topology.positions.clone(),
+            rest_reach: (0.0, 0.0),
         };
         bound.bind_deltas(&self.rest);
+        let longest = |points: &[Vec3A]| points.iter().fold(0.0, |l: f32, p| l.max(p.length()));
+        bound.rest_reach = (longest(&self.rest), longest(&bound.deltas));
         self.bound = Some(bound);
         self.report = EvaluationReport::fresh();
         Ok(())
@@ -252,7 +258,10 @@ impl Deformer {
     }
 
     /// Evaluates a pose from joint world matrices (skinning matrix = world * inverse bind),
-    /// writing one position per input vertex into `out`.
+    /// writing one position per input vertex into `out`. A pose of finite matrices that
+    /// makes a position overflow single precision is an [`ErrorKind::NonFinite`] error and
+    /// leaves `out` as it was (the result is scanned only when the matrices' norms allow an
+    /// overflow, so real poses pay nothing for it).
     pub fn evaluate(&mut self, bone_world: &[Mat4], out: &mut [Vec3]) -> Result<()> {
         let bound = self.bound.as_mut().ok_or_else(not_bound)?;
         let skin = self.skin.as_mut().ok_or_else(no_skin)?;
@@ -267,12 +276,14 @@ impl Deformer {
             .install(|| skin_welded(skin, method, bone_world, rest, skinned, parallel));
         self.report = EvaluationReport::fresh();
         self.report.skinning_ms = elapsed_ms(start);
-        bound.finish(&self.topology, out, &mut self.report);
-        Ok(())
+        let scan = pose_may_overflow(&skin.matrices, bound.rest_reach);
+        bound.finish(&self.topology, out, &mut self.report, scan)
     }
 
     /// Evaluates from points already deformed by the host (one per input vertex; welded
-    /// duplicates take their representative's point).
+    /// duplicates take their representative's point). Finite points so large that the
+    /// smoothing or the restored deltas overflow single precision are an
+    /// [`ErrorKind::NonFinite`] error, and `out` is left as it was.
     pub fn evaluate_points(&mut self, deformed: &[Vec3], out: &mut [Vec3]) -> Result<()> {
         let bound = self.bound.as_mut().ok_or_else(not_bound)?;
         let n = self.topology.weld_map.len();
@@ -291,8 +302,8 @@ impl Deformer {
         }
         self.report = EvaluationReport::fresh();
         self.report.skinning_ms = elapsed_ms(start);
-        bound.finish(&self.topology, out, &mut self.report);
-        Ok(())
+        // Finite points can be as large as the type allows: the result is always checked.
+        bound.finish(&self.topology, out, &mut self.report, true)
     }
 
     /// Plain skinning without Delta Mush (for comparisons): skins the welded vertices with
@@ -376,7 +387,15 @@ impl Bound {
     }
 
     /// Mush, restore, resolve collisions and write every input vertex, from `self.skinned`.
-    fn finish(&mut self, topology: &Topology, out: &mut [Vec3], report: &mut EvaluationReport) {
+    /// With `scan` (the pose may overflow single precision), a result that is not finite is
+    /// an error, and `out` is left as it was.
+    fn finish(
+        &mut self,
+        topology: &Topology,
+        out: &mut [Vec3],
+        report: &mut EvaluationReport,
+        scan: bool,
+    ) -> Result<()> {
         let start = Instant::now();
         let parallel = self.threads.parallel();
         let iterations = self.settings.smoothing.iterations;
@@ -398,6 +417,9 @@ impl Bound {
             frames.restore(mush, deltas, positions, parallel);
         });
         report.smoothing_ms = elapsed_ms(start);
+        if scan {
+            check_finite_result(positions)?;
+        }
         if let Some(resolver) = resolver {
             let start = Instant::now();
             threads.install(|| {
@@ -418,7 +440,63 @@ impl Bound {
                 }
             })
         });
+        Ok(())
     }
+}
+
+/// Evaluated positions no longer than this stay finite through every stage: smoothing's
+/// neighbour sums and means, and restoring (a frame whose cross products overflow falls back
+/// to a finite one), with eight orders of magnitude to spare below `f32::MAX`.
+const SAFE_REACH: f32 = 1e30;
+
+/// Whether the skinning `matrices` may take some evaluated position beyond [`SAFE_REACH`],
+/// given `(rest, delta)`, the longest rest point and the longest delta: then the result is
+/// scanned ([`check_finite_result`]). An O(bones) bound, so that real poses cost no scan.
+///
+/// A linear-blend point is a convex combination (weights are non-negative and sum to 1) of
+/// `A_j r + t_j`, no longer than `|A_j|_F |r| + |t_j|`; a dual-quaternion point is `r`
+/// rotated plus the blend's translation, the weighted translations divided by the blend's
+/// real length, which is at least 1e-6 (else one bone's transform is used); an unweighted
+/// point stays `r`. Smoothing takes means with non-negative weights (no coordinate leaves
+/// the skinned points' range, so no point grows beyond `sqrt(3)` times the longest) and
+/// restoring adds a frame (orthonormal) times a delta.
+fn pose_may_overflow(matrices: &[Affine3A], (rest, delta): (f32, f32)) -> bool {
+    // False for NaN as well (an infinite norm times a zero length): such a pose is scanned.
+    let within = |length: f32| length < SAFE_REACH;
+    !within(rest + delta)
+        || matrices.iter().any(|m| {
+            let linear = m.matrix3;
+            let norm = (linear.x_axis.length_squared()
+                + linear.y_axis.length_squared()
+                + linear.z_axis.length_squared())
+            .sqrt();
+            !within((norm + 1.0) * rest + 1e6 * m.translation.length() + delta)
+        })
+}
+
+/// Finite matrices or points can still be too large for single precision: the skinned,
+/// smoothed or restored positions then overflow to infinity or NaN. Such a result is an
+/// error rather than output. The check is one integer maximum over the coordinates' bits
+/// without their signs: infinity's bits and every NaN's are the largest; the index is
+/// searched for only when one is there.
+fn check_finite_result(positions: &[Vec3]) -> Result<()> {
+    let magnitude = |v: f32| v.to_bits() & 0x7fff_ffff;
+    let largest = positions.iter().fold(0, |largest: u32, p| {
+        largest
+            .max(magnitude(p.x))
+            .max(magnitude(p.y))
+            .max(magnitude(p.z))
+    });
+    if largest < f32::INFINITY.to_bits() {
+        return Ok(());
+    }
+    let v = positions.iter().position(|p| !p.is_finite()).unwrap_or(0);
+    Err(Error::non_finite(format!(
+        "the pose gives welded vertex {v} the position {:?}: its matrices or points are \
+         finite but too large for single precision once skinned and smoothed; nothing was \
+         written",
+        positions[v]
+    )))
 }
 
 /// Skins the welded rest points with the current pose into `skinned`.

@@ -226,3 +226,62 @@ fn an_empty_mesh_binds_and_evaluates_to_nothing() {
     assert_eq!(d.bbox_diagonal(), 0.0);
     assert!(d.welded_positions().is_empty());
 }
+
+#[test]
+fn a_pose_too_large_for_single_precision_is_an_error_and_writes_nothing() {
+    for collisions in [false, true] {
+        let mut settings = Settings::default();
+        settings.collisions.enabled = collisions;
+        let mut d = deformer(&settings);
+        let sentinel = Vec3::splat(7.0);
+        let mut out = vec![sentinel; d.input_vertex_count()];
+        // Finite matrices whose skinned points overflow: 3e38 times coordinates up to 2.
+        let huge = [Mat4::IDENTITY, Mat4::from_scale(Vec3::splat(3e38))];
+        let error = d.evaluate(&huge, &mut out).unwrap_err();
+        assert_eq!(error.kind, ErrorKind::NonFinite, "{}", error.message);
+        assert!(out.iter().all(|&p| p == sentinel));
+        // Large but representable: scanned (the bound cannot rule out overflow), finite, Ok.
+        let large = [Mat4::IDENTITY, Mat4::from_scale(Vec3::splat(1e30))];
+        assert!(pose_may_overflow(
+            &[Affine3A::from_mat4(large[1])],
+            (2.0, 1.0)
+        ));
+        d.evaluate(&large, &mut out).unwrap();
+        assert!(out.iter().all(|p| p.is_finite()));
+        // Finite host points whose neighbour sums overflow in the smoothing.
+        let points: Vec<Vec3> = (0..out.len())
+            .map(|i| Vec3::splat(if i % 2 == 0 { 3e38 } else { -3e38 }))
+            .collect();
+        out.fill(sentinel);
+        let error = d.evaluate_points(&points, &mut out).unwrap_err();
+        assert_eq!(error.kind, ErrorKind::NonFinite, "{}", error.message);
+        assert!(out.iter().all(|&p| p == sentinel));
+        // The deformer still evaluates ordinary poses afterwards.
+        d.evaluate(&[Mat4::IDENTITY; 2], &mut out).unwrap();
+        assert!(out.iter().all(|p| p.is_finite()));
+    }
+}
+
+#[test]
+fn ordinary_poses_are_not_scanned_and_extreme_ones_are() {
+    let rest_reach = (2.0, 0.5);
+    let posed = Affine3A::from_scale_rotation_translation(
+        Vec3::splat(1.5),
+        Quat::from_rotation_y(1.0),
+        Vec3::new(100.0, -40.0, 3.0),
+    );
+    assert!(!pose_may_overflow(&[Affine3A::IDENTITY, posed], rest_reach));
+    // A translation so far that a dual-quaternion blend could reach the limit.
+    let far = Affine3A::from_translation(Vec3::new(1e25, 0.0, 0.0));
+    assert!(pose_may_overflow(&[Affine3A::IDENTITY, far], rest_reach));
+    let stretched = Affine3A::from_scale(Vec3::splat(1e30));
+    assert!(pose_may_overflow(&[stretched], rest_reach));
+    // A rest mesh already beyond the limit is always scanned, with or without bones.
+    assert!(pose_may_overflow(&[Affine3A::IDENTITY], (2e30, 0.0)));
+    assert!(pose_may_overflow(&[], (2e30, 0.0)));
+    // An overflowing norm times a zero rest length is NaN: scanned, not taken for small.
+    assert!(pose_may_overflow(
+        &[Affine3A::from_scale(Vec3::splat(3e38))],
+        (0.0, 0.0)
+    ));
+}
