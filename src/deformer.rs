@@ -476,27 +476,15 @@ fn pose_may_overflow(matrices: &[Affine3A], (rest, delta): (f32, f32)) -> bool {
 
 /// Finite matrices or points can still be too large for single precision: the skinned,
 /// smoothed or restored positions then overflow to infinity or NaN. Such a result is an
-/// error rather than output. The check is one integer maximum over the coordinates' bits
-/// without their signs: infinity's bits and every NaN's are the largest; the index is
-/// searched for only when one is there.
+/// error rather than output ([`crate::error::check_finite_points`], with the reason added).
 fn check_finite_result(positions: &[Vec3]) -> Result<()> {
-    let magnitude = |v: f32| v.to_bits() & 0x7fff_ffff;
-    let largest = positions.iter().fold(0, |largest: u32, p| {
-        largest
-            .max(magnitude(p.x))
-            .max(magnitude(p.y))
-            .max(magnitude(p.z))
-    });
-    if largest < f32::INFINITY.to_bits() {
-        return Ok(());
-    }
-    let v = positions.iter().position(|p| !p.is_finite()).unwrap_or(0);
-    Err(Error::non_finite(format!(
-        "the pose gives welded vertex {v} the position {:?}: its matrices or points are \
-         finite but too large for single precision once skinned and smoothed; nothing was \
-         written",
-        positions[v]
-    )))
+    crate::error::check_finite_points(positions, "welded_result").map_err(|error| {
+        Error::non_finite(format!(
+            "{}: the pose's matrices or points are finite but too large for single precision \
+             once skinned and smoothed; nothing was written",
+            error.message
+        ))
+    })
 }
 
 /// Skins the welded rest points with the current pose into `skinned`.
