@@ -27,6 +27,13 @@ const ALL_LANES: u32 = (1 << WIDTH) - 1;
 /// Node pairs expanded from the roots before the descent goes parallel.
 const PARALLEL_PAIRS: usize = 256;
 
+/// Most frontier node pairs one parallel task descends. The frontier is in tree order, so
+/// the costly pairs (where many boxes overlap, or a check's triangles meet) lie together;
+/// rayon's plain halving would leave them in a run of a hundred pairs or more that one
+/// thread works through alone while the other has finished. At MakeHuman's fists the full
+/// static check kept the second thread busy 82% of the time without this bound, 97.5% with it.
+const PAIRS_PER_TASK: usize = 16;
+
 /// A single-precision box; `min > max` on an axis means empty. A [`BoxTree`] takes its
 /// items' boxes in this form: each must hold its item's double-precision box (see
 /// [`Box32::outward`]).
@@ -500,6 +507,7 @@ impl BoxTree {
         let level = self.levels.len().max(other.levels.len()) as u32;
         walk.frontier(NodePair { level, a: 0, b: 0 })
             .into_par_iter()
+            .with_max_len(PAIRS_PER_TASK)
             .fold(new, |mut acc, pair| {
                 walk.descend(pair, &mut |i, j| visit(&mut acc, i, j));
                 acc

@@ -23,7 +23,7 @@
 //! rounding the result to `f32` can make it cross: on MakeHuman that produced face pairs
 //! intersecting in neither the start state nor the rest mesh.
 
-use std::cmp::Ordering;
+use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 use std::time::Instant;
 
@@ -32,6 +32,7 @@ use rayon::prelude::*;
 
 use crate::ccd::broad::{Aabb, SweptMesh};
 use crate::ccd::narrow::CcdOptions;
+use crate::parallel::map_costliest_first;
 use crate::sweep::groups::independent_groups;
 use crate::sweep::pairs::{Pair, VertexPairs, candidate_pairs};
 use crate::sweep::separation::{
@@ -352,20 +353,26 @@ fn run_groups(
         .map(|s| matches!(s, Start::Contact | Start::Live { .. }))
         .collect();
     let bins = GROUPS_PER_THREAD * rayon::current_num_threads();
-    let groups = independent_groups(mesh.start.len(), pairs, &active, bins);
+    let mut groups = independent_groups(mesh.start.len(), pairs, &active, bins);
+    // Pair counts stand for the loops' costs: the costliest start first.
+    groups.sort_by_key(|group| Reverse(group.len()));
     // Either the groups share the threads, each planning its pairs one by one, or, when one
     // group holds most of the work, the groups run in turn and each plans in parallel.
     // (Nesting both would let a thread waiting inside one loop take up another whole loop.)
     let largest = groups.iter().map(Vec::len).max().unwrap_or(0);
     let total: usize = groups.iter().map(Vec::len).sum();
     let spread = largest * 10 < total * SPREAD_LARGEST_TENTHS;
-    let motions = GroupMotion::split(mesh, pairs, starts, &groups);
-    let run = |motion: GroupMotion| motion.run(params, !spread);
+    let (vertices, local) = local_ids(mesh.start.len(), pairs, &groups);
+    let jobs: Vec<(&[u32], Vec<u32>)> = groups.iter().map(Vec::as_slice).zip(vertices).collect();
+    // Each group's motion is gathered by the thread that runs its loop.
+    let run = |(group, vertices): (&[u32], Vec<u32>)| {
+        let motion = GroupMotion::gather((mesh, pairs, starts), group, vertices, &local);
+        motion.run(params, !spread)
+    };
     let results: Vec<GroupResult> = if spread {
-        // One task per group: the split of a range of groups could put the largest together.
-        motions.into_par_iter().with_max_len(1).map(run).collect()
+        map_costliest_first(jobs, run)
     } else {
-        motions.into_iter().map(run).collect()
+        jobs.into_iter().map(run).collect()
     };
     let mut stop = vec![1.0f64; mesh.start.len()];
     let mut events = Vec::new();
@@ -418,54 +425,31 @@ struct GroupResult {
 }
 
 impl GroupMotion {
-    /// The motions of `groups` (lists of pair indices). Groups share no vertex (each is a
-    /// union of linked components), so one map from global to local ids serves all.
-    fn split(
-        mesh: &SweptMesh<'_>,
-        pairs: &[Pair],
-        starts: &[Start],
-        groups: &[Vec<u32>],
-    ) -> Vec<Self> {
-        const NONE: u32 = u32::MAX;
-        let mut group_of = vec![NONE; mesh.start.len()];
-        for (g, group) in groups.iter().enumerate() {
-            for &i in group {
-                for v in pairs[i as usize].vertices {
-                    group_of[v as usize] = g as u32;
-                }
-            }
+    /// The motion of `group` (a list of pair indices) over its `vertices` (ascending global
+    /// ids), whose local ids `local` gives ([`local_ids`]).
+    fn gather(
+        (mesh, pairs, starts): (&SweptMesh<'_>, &[Pair], &[Start]),
+        group: &[u32],
+        vertices: Vec<u32>,
+        local: &[u32],
+    ) -> Self {
+        let of_local = |pick: &[DVec3]| vertices.iter().map(|&v| pick[v as usize]).collect();
+        Self {
+            start: of_local(mesh.start),
+            end: of_local(mesh.end),
+            pairs: group
+                .iter()
+                .map(|&i| {
+                    let pair = pairs[i as usize];
+                    Pair {
+                        vertices: pair.vertices.map(|v| local[v as usize]),
+                        ..pair
+                    }
+                })
+                .collect(),
+            starts: group.iter().map(|&i| starts[i as usize]).collect(),
+            vertices,
         }
-        let mut vertices = vec![Vec::new(); groups.len()];
-        let mut local = vec![NONE; mesh.start.len()];
-        for (v, &g) in group_of.iter().enumerate().filter(|(_, g)| **g != NONE) {
-            let list = &mut vertices[g as usize];
-            local[v] = list.len() as u32;
-            list.push(v as u32);
-        }
-        groups
-            .iter()
-            .zip(vertices)
-            .map(|(group, vertices)| {
-                let of_local =
-                    |pick: &[DVec3]| vertices.iter().map(|&v| pick[v as usize]).collect();
-                Self {
-                    start: of_local(mesh.start),
-                    end: of_local(mesh.end),
-                    pairs: group
-                        .iter()
-                        .map(|&i| {
-                            let pair = pairs[i as usize];
-                            Pair {
-                                vertices: pair.vertices.map(|v| local[v as usize]),
-                                ..pair
-                            }
-                        })
-                        .collect(),
-                    starts: group.iter().map(|&i| starts[i as usize]).collect(),
-                    vertices,
-                }
-            })
-            .collect()
     }
 
     /// Runs this group's event loop (planning in parallel if `parallel`).
@@ -485,6 +469,33 @@ impl GroupMotion {
             recomputed: state.recomputed,
         }
     }
+}
+
+/// The vertices of each of `groups` (lists of pair indices into `pairs`), ascending, and
+/// every grouped vertex's position in its group's list. Groups share no vertex (each is a
+/// union of linked components), so one map from global to local ids serves all.
+fn local_ids(
+    vertex_count: usize,
+    pairs: &[Pair],
+    groups: &[Vec<u32>],
+) -> (Vec<Vec<u32>>, Vec<u32>) {
+    const NONE: u32 = u32::MAX;
+    let mut group_of = vec![NONE; vertex_count];
+    for (g, group) in groups.iter().enumerate() {
+        for &i in group {
+            for v in pairs[i as usize].vertices {
+                group_of[v as usize] = g as u32;
+            }
+        }
+    }
+    let mut vertices = vec![Vec::new(); groups.len()];
+    let mut local = vec![NONE; vertex_count];
+    for (v, &g) in group_of.iter().enumerate().filter(|(_, g)| **g != NONE) {
+        let list = &mut vertices[g as usize];
+        local[v] = list.len() as u32;
+        list.push(v as u32);
+    }
+    (vertices, local)
 }
 
 /// The linear motion of an event loop's vertices.

@@ -4,41 +4,53 @@
 //! of whole linked components can run its own event loop, in parallel with the others, and
 //! the events and stop times are those of one loop over all pairs.
 
+use std::sync::atomic::AtomicU32;
+use std::sync::atomic::Ordering::Relaxed;
+
+use rayon::prelude::*;
+
 use crate::sweep::pairs::Pair;
 
 /// The pairs flagged in `active` (indices into `pairs`), split into at most `bins` groups,
 /// each a union of whole linked components, balanced by pair count (largest component first
 /// into the group with fewest pairs). Each group lists its pair indices in increasing order;
-/// empty groups are left out. The split depends only on the inputs and `bins`.
+/// empty groups are left out. The split depends only on the inputs and `bins` (the links are
+/// made in parallel, but each component's representative is its least vertex whatever their
+/// order).
 pub fn independent_groups(
     vertex_count: usize,
     pairs: &[Pair],
     active: &[bool],
     bins: usize,
 ) -> Vec<Vec<u32>> {
-    let mut links = VertexLinks::new(vertex_count);
-    let active_pairs = || (0..pairs.len()).filter(|&i| active[i]);
-    for i in active_pairs() {
-        let [a, rest @ ..] = pairs[i].vertices;
+    let links = VertexLinks::new(vertex_count);
+    let active: Vec<u32> = (0..pairs.len() as u32)
+        .into_par_iter()
+        .filter(|&i| active[i as usize])
+        .collect();
+    active.par_iter().for_each(|&i| {
+        let [a, rest @ ..] = pairs[i as usize].vertices;
         for b in rest {
             links.join(a, b);
         }
-    }
-    let roots: Vec<u32> = active_pairs()
-        .map(|i| links.root(pairs[i].vertices[0]))
+    });
+    let roots: Vec<u32> = active
+        .par_iter()
+        .map(|&i| links.root(pairs[i as usize].vertices[0]))
         .collect();
-    let bin_of_root = assign_bins(vertex_count, &roots, bins.max(1));
-    let mut groups = vec![Vec::new(); bins.max(1)];
-    for (i, &root) in active_pairs().zip(&roots) {
-        groups[bin_of_root[root as usize] as usize].push(i as u32);
+    let (bin_of_root, load) = assign_bins(vertex_count, &roots, bins.max(1));
+    let mut groups: Vec<Vec<u32>> = load.iter().map(|&n| Vec::with_capacity(n)).collect();
+    for (&i, &root) in active.iter().zip(&roots) {
+        groups[bin_of_root[root as usize] as usize].push(i);
     }
     groups.retain(|g| !g.is_empty());
     groups
 }
 
 /// Per root vertex, the bin its component goes to: components by decreasing size (ties by
-/// root), each into the bin holding the fewest pairs so far (ties by bin index).
-fn assign_bins(vertex_count: usize, roots: &[u32], bins: usize) -> Vec<u32> {
+/// root), each into the bin holding the fewest pairs so far (ties by bin index); and the
+/// pairs each bin holds.
+fn assign_bins(vertex_count: usize, roots: &[u32], bins: usize) -> (Vec<u32>, Vec<usize>) {
     let mut size = vec![0usize; vertex_count];
     for &r in roots {
         size[r as usize] += 1;
@@ -54,47 +66,58 @@ fn assign_bins(vertex_count: usize, roots: &[u32], bins: usize) -> Vec<u32> {
         load[lightest] += size[r as usize];
         bin_of_root[r as usize] = lightest as u32;
     }
-    bin_of_root
+    (bin_of_root, load)
 }
 
-/// Union-find over vertices (path halving, union by size).
+/// Union-find over vertices that threads may link at the same time. A link puts the larger of
+/// two roots under the smaller (a compare-and-swap on the root, retried if another link got
+/// there first), so every vertex's parent is at most the vertex and each component's root
+/// ends as its least vertex, whatever the order of the links. Finds halve the paths with
+/// plain stores: a store only points a vertex that is no longer a root at one of its
+/// ancestors, which stays correct whatever other threads do meanwhile.
 struct VertexLinks {
-    parent: Vec<u32>,
-    size: Vec<u32>,
+    parent: Vec<AtomicU32>,
 }
 
 impl VertexLinks {
     /// Every vertex on its own.
     fn new(vertex_count: usize) -> Self {
         Self {
-            parent: (0..vertex_count as u32).collect(),
-            size: vec![1; vertex_count],
+            parent: (0..vertex_count as u32)
+                .into_par_iter()
+                .map(AtomicU32::new)
+                .collect(),
         }
     }
 
-    /// The representative of `v`'s component.
-    fn root(&mut self, mut v: u32) -> u32 {
-        while self.parent[v as usize] != v {
-            let grandparent = self.parent[self.parent[v as usize] as usize];
-            self.parent[v as usize] = grandparent;
+    /// The representative of `v`'s component (final once every link is made).
+    fn root(&self, mut v: u32) -> u32 {
+        loop {
+            let parent = self.parent[v as usize].load(Relaxed);
+            if parent == v {
+                return v;
+            }
+            let grandparent = self.parent[parent as usize].load(Relaxed);
+            if grandparent != parent {
+                self.parent[v as usize].store(grandparent, Relaxed);
+            }
             v = grandparent;
         }
-        v
     }
 
     /// Links the components of `a` and `b`.
-    fn join(&mut self, a: u32, b: u32) {
-        let (a, b) = (self.root(a), self.root(b));
-        if a == b {
-            return;
+    fn join(&self, a: u32, b: u32) {
+        loop {
+            let (a, b) = (self.root(a), self.root(b));
+            if a == b {
+                return;
+            }
+            let (low, high) = (a.min(b), a.max(b));
+            let linked = self.parent[high as usize].compare_exchange(high, low, Relaxed, Relaxed);
+            if linked.is_ok() {
+                return;
+            }
         }
-        let (big, small) = if self.size[a as usize] >= self.size[b as usize] {
-            (a, b)
-        } else {
-            (b, a)
-        };
-        self.parent[small as usize] = big;
-        self.size[big as usize] += self.size[small as usize];
     }
 }
 
@@ -142,5 +165,40 @@ mod tests {
         }
         assert_eq!(independent_groups(50, &pairs, &active, 1).len(), 1);
         assert!(independent_groups(50, &pairs, &[false; 7], 4).is_empty());
+    }
+
+    #[test]
+    fn links_made_in_parallel_give_each_component_its_least_vertex() {
+        // Random links among 3,000 vertices (one large component, many small ones and single
+        // vertices), made on two threads, against the least labels a plain fixed point spreads.
+        let mut rng = crate::test_rng::Lcg(7);
+        let count = 3000u32;
+        let links: Vec<[u32; 2]> = (0..2500)
+            .map(|_| [0, 0].map(|_| rng.below(u64::from(count)) as u32))
+            .collect();
+        let mut least: Vec<u32> = (0..count).collect();
+        loop {
+            let mut changed = false;
+            for &[a, b] in &links {
+                let low = least[a as usize].min(least[b as usize]);
+                for v in [a, b] {
+                    changed |= least[v as usize] != low;
+                    least[v as usize] = low;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for _ in 0..20 {
+            let shared = VertexLinks::new(count as usize);
+            pool.install(|| links.par_iter().for_each(|&[a, b]| shared.join(a, b)));
+            let roots: Vec<u32> = (0..count).map(|v| shared.root(v)).collect();
+            assert_eq!(roots, least);
+        }
     }
 }
