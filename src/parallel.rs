@@ -45,7 +45,8 @@ pub(crate) fn map_costliest_first<T: Send, R: Send>(
         let Some(item) = taken.flatten() else {
             break;
         };
-        *results[i].lock().expect("an unpoisoned result") = Some(work(item));
+        let result = work(item);
+        *results[i].lock().expect("an unpoisoned result") = Some(result);
     };
     rayon::scope(|scope| {
         for _ in 0..rayon::current_num_threads().min(count) {
