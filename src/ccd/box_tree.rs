@@ -91,7 +91,7 @@ fn round_up(x: f64) -> f32 {
 
 /// The boxes of the [`WIDTH`] children of a node (or items of a leaf), one per SIMD lane:
 /// `min[axis]` holds the lower bounds of all four along `axis`. Missing children are empty.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Node {
     min: [Vec4; 3],
     max: [Vec4; 3],
@@ -297,8 +297,21 @@ impl BoxTree {
     /// of their centres on `grid` (ties by id).
     pub fn build_on(grid: &MortonGrid, boxes: &[Box32]) -> Self {
         let order = order_by_code(boxes.par_iter().map(|b| grid.code((b.min + b.max) * 0.5)));
-        let mut levels = empty_levels(order.len());
-        let above_root = refit_levels(&mut levels, order.len(), |k| boxes[order[k] as usize]);
+        let (levels, above_root) = fitted_levels(order.len(), |k| boxes[order[k] as usize]);
+        Self {
+            order,
+            levels,
+            above_root,
+        }
+    }
+
+    /// The hierarchy over items in leaf order `order` (a permutation of the item ids) with
+    /// every box set: `item_box(k)` is the box of the item at leaf position `k`. The tree
+    /// [`BoxTree::with_order`] and [`BoxTree::refit`] make, each node written once instead
+    /// of filled empty first (a tree made afresh each sweep: at MakeHuman's 320k elements
+    /// about 8 MB less to write).
+    pub fn fitted(order: Vec<u32>, item_box: impl Fn(usize) -> Box32 + Sync) -> Self {
+        let (levels, above_root) = fitted_levels(order.len(), item_box);
         Self {
             order,
             levels,
@@ -540,6 +553,39 @@ fn empty_levels(count: usize) -> Vec<Vec<Node>> {
     levels
 }
 
+/// The levels of a tree over `count` items in leaf order, every node made once, in parallel,
+/// from `item_box(k)` (the item at leaf position `k`) or the level below; and the node above
+/// the root. The nodes of [`empty_levels`] refitted by [`refit_levels`], bit for bit.
+fn fitted_levels(count: usize, item_box: impl Fn(usize) -> Box32 + Sync) -> (Vec<Vec<Node>>, Node) {
+    if count == 0 {
+        return (Vec::new(), Node::EMPTY);
+    }
+    let leaf = |i: usize| {
+        let items = i * WIDTH..(i * WIDTH + WIDTH).min(count);
+        if items.len() == WIDTH {
+            Node::of_full(std::array::from_fn(|lane| item_box(i * WIDTH + lane)))
+        } else {
+            Node::of_boxes(items.map(&item_box))
+        }
+    };
+    let leaves = (0..count.div_ceil(WIDTH)).into_par_iter().with_min_len(256);
+    let mut levels: Vec<Vec<Node>> = vec![leaves.map(leaf).collect()];
+    while levels[levels.len() - 1].len() > 1 {
+        let below = &levels[levels.len() - 1];
+        let parent = |i: usize| match &below[i * WIDTH..(i * WIDTH + WIDTH).min(below.len())] {
+            full @ [_, _, _, _] => Node::of_children(full),
+            part => Node::of_boxes(part.iter().map(Node::bounds)),
+        };
+        let parents = (0..below.len().div_ceil(WIDTH))
+            .into_par_iter()
+            .with_min_len(64);
+        let level = parents.map(parent).collect();
+        levels.push(level);
+    }
+    let root = Node::of_boxes([levels[levels.len() - 1][0].bounds()]);
+    (levels, root)
+}
+
 /// Sets the boxes of `levels` (a layout of [`BoxTree::with_order`] over `count` items) from
 /// `item_box(k)` for leaf position `k`, bottom-up and in parallel; returns the node above the
 /// root (empty when there are no items).
@@ -762,6 +808,31 @@ mod tests {
             .collect();
         out.sort_unstable();
         out
+    }
+
+    #[test]
+    fn a_fitted_tree_is_the_empty_layout_refitted_bit_for_bit() {
+        for (n, seed) in [
+            (0, 1),
+            (1, 2),
+            (3, 3),
+            (4, 4),
+            (5, 5),
+            (17, 6),
+            (64, 7),
+            (65, 8),
+            (1001, 9),
+        ] {
+            let boxes: Vec<Box32> = boxes(n, seed).iter().map(Box32::outward).collect();
+            let order: Vec<u32> = (0..n as u32).rev().collect();
+            let item_box = |k: usize| boxes[order[k] as usize];
+            let fitted = BoxTree::fitted(order.clone(), item_box);
+            let mut refitted = BoxTree::with_order(order.clone());
+            refitted.refit(item_box);
+            assert_eq!(fitted.levels, refitted.levels, "{n} items");
+            assert_eq!(fitted.above_root, refitted.above_root, "{n} items");
+            assert_eq!(fitted.order, order);
+        }
     }
 
     #[test]

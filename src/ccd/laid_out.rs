@@ -52,8 +52,7 @@ impl<const K: usize> Layout<K> {
     /// (out of line: called once a sweep, and then a part of its own in a profile).
     #[inline(never)]
     fn tree(&self, vertices: &VertexExtents) -> (BoxTree, Marks) {
-        let mut tree = BoxTree::with_order(self.order.clone());
-        tree.refit(|k| vertices.of32(&self.corners[k]));
+        let tree = BoxTree::fitted(self.order.clone(), |k| vertices.of32(&self.corners[k]));
         let marks = tree.marks(|k| vertices.flags(&self.corners[k]) & FOCUS != 0);
         (tree, marks)
     }
