@@ -30,8 +30,8 @@ const PARALLEL_PAIRS: usize = 256;
 /// Most frontier node pairs one parallel task descends. The frontier is in tree order, so
 /// the costly pairs (where many boxes overlap, or a check's triangles meet) lie together;
 /// rayon's plain halving would leave them in a run of a hundred pairs or more that one
-/// thread works through alone while the other has finished. At MakeHuman's fists the full
-/// static check kept the second thread busy 82% of the time without this bound, 97.5% with it.
+/// thread works through alone while the other has finished. At MakeHuman's fists both
+/// threads were busy 82% of the full static check's time without this bound, 97.5% with it.
 const PAIRS_PER_TASK: usize = 16;
 
 /// A single-precision box; `min > max` on an axis means empty. A [`BoxTree`] takes its
