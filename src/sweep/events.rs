@@ -712,6 +712,25 @@ fn bounded_state(
     Start::Live { separation, next }
 }
 
+/// The vertices one freezing stopped: those of its pair that were still free.
+#[derive(Clone, Copy, Default)]
+struct Frozen {
+    vertices: [u32; 4],
+    count: usize,
+}
+
+impl Frozen {
+    /// The stopped vertices, in the pair's order.
+    fn as_slice(&self) -> &[u32] {
+        &self.vertices[..self.count]
+    }
+
+    /// Whether no vertex was stopped.
+    fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+}
+
 /// The mutable state of the event loop.
 struct EventLoop<'a> {
     motion: Motion<'a>,
@@ -735,6 +754,11 @@ struct EventLoop<'a> {
     events: Vec<(f64, u32, Collision)>,
     /// Whether the loop plans pairs in parallel (else the groups run in parallel).
     parallel: bool,
+    /// Reused buffers: the pairs an event replans, and the plans of a replan or a batch. The
+    /// loop allocates nothing per event: with two loops side by side, the threads' calls
+    /// into the allocator slowed both loops (see [`Self::replan_touched`]).
+    touched: Vec<u32>,
+    plans: Vec<Plan>,
     queries: u64,
     /// Bounds taken again when they came up.
     refines: u64,
@@ -794,6 +818,8 @@ impl<'a> EventLoop<'a> {
             stop: vec![f64::INFINITY; vertex_count],
             events: Vec::new(),
             parallel,
+            touched: Vec::new(),
+            plans: Vec::new(),
             queries: 0,
             refines: 0,
             recomputed: 0,
@@ -875,27 +901,33 @@ impl<'a> EventLoop<'a> {
             return;
         }
         let event = self.record(entry.pair, &pair, time);
-        let mut touched = Vec::new();
-        for &v in &newly {
+        let mut touched = std::mem::take(&mut self.touched);
+        touched.clear();
+        for &v in newly.as_slice() {
             for &index in self.adjacency.of(v) {
-                if self.stamp[index as usize] != event {
-                    self.stamp[index as usize] = event;
-                    touched.push(index);
+                let i = index as usize;
+                if self.stamp[i] != event {
+                    self.stamp[i] = event;
+                    // Retired pairs are never recomputed; steady ones wait for their bound.
+                    if !self.retired[i] && !self.steady[i] {
+                        touched.push(index);
+                    }
                 }
             }
         }
         self.replan_touched(&touched, time);
+        self.touched = touched;
     }
 
     /// Freezes the free vertices of `pair` at `time`; returns them.
-    fn freeze(&mut self, pair: &Pair, time: f64) -> Vec<u32> {
-        let newly: Vec<u32> = pair
-            .vertices
-            .into_iter()
-            .filter(|&v| self.stop[v as usize].is_infinite())
-            .collect();
-        for &v in &newly {
-            self.stop[v as usize] = time;
+    fn freeze(&mut self, pair: &Pair, time: f64) -> Frozen {
+        let mut newly = Frozen::default();
+        for v in pair.vertices {
+            if self.stop[v as usize].is_infinite() {
+                self.stop[v as usize] = time;
+                newly.vertices[newly.count] = v;
+                newly.count += 1;
+            }
         }
         newly
     }
@@ -912,33 +944,41 @@ impl<'a> EventLoop<'a> {
         event
     }
 
-    /// Recomputes the pairs `touched` (distinct) over the motion left after `time`, their
-    /// queue entries so far made stale; retired pairs are skipped, and so are steady ones
-    /// (their bound still holds: they are replanned when it comes up).
+    /// Recomputes the pairs `touched` (distinct, none retired or steady: a steady pair's
+    /// bound still holds, and it is replanned when that comes up) over the motion left after
+    /// `time`, their queue entries so far made stale.
+    ///
+    /// Nothing here allocates: the plans go into a reused buffer. Two loops side by side at
+    /// MakeHuman's fists each took 15-24 ms instead of 9.2 in most runs while each event
+    /// and bound allocated small vectors (two processes running the same loops at once
+    /// did not slow each other; one process with `MALLOC_ARENA_MAX=1` always did).
     fn replan_touched(&mut self, touched: &[u32], time: f64) {
-        let touched: Vec<u32> = touched
-            .iter()
-            .copied()
-            .filter(|&index| !self.retired[index as usize] && !self.steady[index as usize])
-            .collect();
-        for &index in &touched {
+        for &index in touched {
             self.version[index as usize] += 1;
         }
         self.recomputed += touched.len() as u64;
         // The touched pairs are independent of each other: plan them in parallel.
-        let plans = self.plan_all(&touched, |&index| self.replan(index, time));
-        for (&index, plan) in touched.iter().zip(plans) {
+        let mut plans = std::mem::take(&mut self.plans);
+        self.plan_all(touched, |&index| self.replan(index, time), &mut plans);
+        for (&index, &plan) in touched.iter().zip(&plans) {
             self.follow(index, plan);
         }
+        self.plans = plans;
     }
 
-    /// `plan` of every item, in parallel if this loop may use the threads and there are
-    /// enough of them to pay for waking the other threads.
-    fn plan_all<T: Sync>(&self, items: &[T], plan: impl Fn(&T) -> Plan + Sync + Send) -> Vec<Plan> {
+    /// `plan` of every item into `plans` (cleared first), in parallel if this loop may use
+    /// the threads and there are enough of them to pay for waking the other threads.
+    fn plan_all<T: Sync>(
+        &self,
+        items: &[T],
+        plan: impl Fn(&T) -> Plan + Sync + Send,
+        plans: &mut Vec<Plan>,
+    ) {
+        plans.clear();
         if self.parallel && items.len() >= MIN_PARALLEL_PLANS {
-            items.par_iter().map(plan).collect()
+            items.par_iter().map(plan).collect_into_vec(plans);
         } else {
-            items.iter().map(plan).collect()
+            plans.extend(items.iter().map(plan));
         }
     }
 
@@ -1020,11 +1060,11 @@ impl<'a> EventLoop<'a> {
     /// or a bound that may lead to one): that entry and the rest go back to the queue, to be
     /// taken in their turn.
     fn refine_batch(&mut self, batch: &[Entry]) {
-        let plans = self.plan_all(batch, |entry| {
-            self.replan(entry.pair, entry.time.clamp(0.0, 1.0))
-        });
+        let mut plans = std::mem::take(&mut self.plans);
+        let replan = |entry: &Entry| self.replan(entry.pair, entry.time.clamp(0.0, 1.0));
+        self.plan_all(batch, replan, &mut plans);
         let mut earliest_new = f64::INFINITY;
-        for (entry, plan) in batch.iter().zip(plans) {
+        for (entry, &plan) in batch.iter().zip(&plans) {
             if entry.time >= earliest_new {
                 self.queue.push(*entry);
                 continue;
@@ -1035,6 +1075,7 @@ impl<'a> EventLoop<'a> {
             }
             self.follow(entry.pair, plan);
         }
+        self.plans = plans;
     }
 
     /// Queues pair `index` at global `time` with its current version.

@@ -80,11 +80,18 @@ struct LevelWidths {
 /// which f64 holds exactly, so `lo + width` and the midpoint are exact.
 const MIN_SPLIT_WIDTH: f64 = f64::EPSILON;
 
+/// Levels (and stacked boxes) an earliest-first search reserves room for at its start, so
+/// that a typical query grows none of its lists: the sweep runs thousands of queries inside
+/// its event loops, which allocate nothing else per step. Deeper searches grow as needed.
+const RESERVED_LEVELS: usize = 64;
+
 impl LevelWidths {
     fn new() -> Self {
+        let mut widths = Vec::with_capacity(RESERVED_LEVELS + 1);
+        widths.push(DVec3::ONE);
         Self {
-            widths: vec![DVec3::ONE],
-            axes: Vec::new(),
+            widths,
+            axes: Vec::with_capacity(RESERVED_LEVELS),
         }
     }
 
@@ -171,11 +178,12 @@ impl Search {
         let mut levels = LevelWidths::new();
         // Boxes whose t.lower is the current minimum wait on `same_t` (deepest on top); later
         // ones in the heap. Every box on `same_t` is a minimum of the whole frontier.
-        let mut later = BinaryHeap::new();
-        let mut same_t = vec![Pending {
+        let mut later = BinaryHeap::with_capacity(RESERVED_LEVELS);
+        let mut same_t = Vec::with_capacity(RESERVED_LEVELS);
+        same_t.push(Pending {
             lo: DVec3::ZERO,
             level: 0,
-        }];
+        });
         let mut refine = 0_u64;
         let cap = self.options.max_iterations;
         let mut inclusion = Inclusion::new(self.motion);
