@@ -18,6 +18,7 @@
 //!   box ends the search. Resting and sliding
 //!   contacts (a continuum of roots) end after one descent instead of a whole level.
 
+use std::cell::RefCell;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
@@ -70,6 +71,7 @@ struct Pending {
 /// Box widths and split axis of every level. Every box of a level has the same widths, since
 /// the split axis depends only on the widths and the domain tolerances; so a queued box needs
 /// only its lower corner and level.
+#[derive(Default)]
 struct LevelWidths {
     widths: Vec<DVec3>,
     /// Split axis of each level; `None` when no axis can be halved exactly any more.
@@ -80,19 +82,12 @@ struct LevelWidths {
 /// which f64 holds exactly, so `lo + width` and the midpoint are exact.
 const MIN_SPLIT_WIDTH: f64 = f64::EPSILON;
 
-/// Levels (and stacked boxes) an earliest-first search reserves room for at its start, so
-/// that a typical query grows none of its lists: the sweep runs thousands of queries inside
-/// its event loops, which allocate nothing else per step. Deeper searches grow as needed.
-const RESERVED_LEVELS: usize = 64;
-
 impl LevelWidths {
-    fn new() -> Self {
-        let mut widths = Vec::with_capacity(RESERVED_LEVELS + 1);
-        widths.push(DVec3::ONE);
-        Self {
-            widths,
-            axes: Vec::with_capacity(RESERVED_LEVELS),
-        }
+    /// Back to level 0 alone (the unit box), keeping the lists' room.
+    fn reset(&mut self) {
+        self.widths.clear();
+        self.widths.push(DVec3::ONE);
+        self.axes.clear();
     }
 
     /// Widths of the boxes of `level` (levels are reached one at a time, from 0).
@@ -141,6 +136,32 @@ impl Ord for Pending {
     }
 }
 
+/// The lists of an earliest-first search, kept from one query to the next on each thread:
+/// the sweep runs thousands of queries inside its event loops, which allocate nothing else
+/// per step, and two loops side by side slowed each other while their steps allocated.
+#[derive(Default)]
+struct SearchLists {
+    levels: LevelWidths,
+    /// Boxes starting later than the current minimum `t.lower`.
+    later: BinaryHeap<Pending>,
+    /// Boxes starting at the current minimum, deepest on top.
+    same_t: Vec<Pending>,
+}
+
+impl SearchLists {
+    /// Empty lists (level 0 alone), keeping their room.
+    fn reset(&mut self) {
+        self.levels.reset();
+        self.later.clear();
+        self.same_t.clear();
+    }
+}
+
+thread_local! {
+    /// This thread's [`SearchLists`].
+    static SEARCH_LISTS: RefCell<SearchLists> = RefCell::default();
+}
+
 /// The fixed data of one search.
 struct Search {
     motion: Motion,
@@ -175,11 +196,19 @@ impl Search {
     /// Earliest-first search: stops at the first terminal box, the iteration cap, or a box
     /// that cannot be bisected, always at the smallest `t.lower` not yet excluded.
     fn earliest_first(&self) -> CcdResult {
-        let mut levels = LevelWidths::new();
+        SEARCH_LISTS.with_borrow_mut(|lists| self.earliest_first_in(lists))
+    }
+
+    /// [`Self::earliest_first`] in the given lists (emptied first).
+    fn earliest_first_in(&self, lists: &mut SearchLists) -> CcdResult {
+        lists.reset();
+        let SearchLists {
+            levels,
+            later,
+            same_t,
+        } = lists;
         // Boxes whose t.lower is the current minimum wait on `same_t` (deepest on top); later
         // ones in the heap. Every box on `same_t` is a minimum of the whole frontier.
-        let mut later = BinaryHeap::with_capacity(RESERVED_LEVELS);
-        let mut same_t = Vec::with_capacity(RESERVED_LEVELS);
         same_t.push(Pending {
             lo: DVec3::ZERO,
             level: 0,
