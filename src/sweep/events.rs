@@ -949,9 +949,10 @@ impl<'a> EventLoop<'a> {
     /// `time`, their queue entries so far made stale.
     ///
     /// Nothing here allocates: the plans go into a reused buffer. Two loops side by side at
-    /// MakeHuman's fists each took 15-24 ms instead of 9.2 in most runs while each event
+    /// MakeHuman's fists each took 15-24 ms instead of 9.2 in many runs while each event
     /// and bound allocated small vectors (two processes running the same loops at once
-    /// did not slow each other; one process with `MALLOC_ARENA_MAX=1` always did).
+    /// did not slow each other; one process with `MALLOC_ARENA_MAX=1` was slower in every
+    /// round).
     fn replan_touched(&mut self, touched: &[u32], time: f64) {
         for &index in touched {
             self.version[index as usize] += 1;
