@@ -148,11 +148,18 @@ struct SearchLists {
     same_t: Vec<Pending>,
 }
 
+/// Boxes of room the later heap keeps between queries (1 MiB). The levels and the stack
+/// hold at most a few hundred entries (one level per exact halving of an axis), but the heap
+/// grows with the iterations, which a large cap (or none) lets run into the millions: a
+/// thread must not hold that much after such a query.
+const KEPT_LATER: usize = 1 << 15;
+
 impl SearchLists {
-    /// Empty lists (level 0 alone), keeping their room.
+    /// Empty lists (level 0 alone), keeping their room up to [`KEPT_LATER`].
     fn reset(&mut self) {
         self.levels.reset();
         self.later.clear();
+        self.later.shrink_to(KEPT_LATER);
         self.same_t.clear();
     }
 }
@@ -196,7 +203,11 @@ impl Search {
     /// Earliest-first search: stops at the first terminal box, the iteration cap, or a box
     /// that cannot be bisected, always at the smallest `t.lower` not yet excluded.
     fn earliest_first(&self) -> CcdResult {
-        SEARCH_LISTS.with_borrow_mut(|lists| self.earliest_first_in(lists))
+        SEARCH_LISTS.with_borrow_mut(|lists| {
+            let result = self.earliest_first_in(lists);
+            lists.reset();
+            result
+        })
     }
 
     /// [`Self::earliest_first`] in the given lists (emptied first).
@@ -366,6 +377,24 @@ fn split_axis(widths: DVec3, domain_tolerance: DVec3) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn kept_lists_give_back_a_large_heap_and_start_at_level_zero() {
+        let mut lists = SearchLists::default();
+        lists.reset();
+        let box_at = |i: u32| Pending {
+            lo: DVec3::splat(f64::from(i) * 1e-6),
+            level: i % 7,
+        };
+        lists.later.extend((0..4 * KEPT_LATER as u32).map(box_at));
+        lists.same_t.extend((0..100).map(box_at));
+        lists.levels.axis(40, DVec3::splat(1e-9));
+        lists.reset();
+        assert!(lists.later.is_empty() && lists.same_t.is_empty());
+        assert!(lists.later.capacity() <= KEPT_LATER);
+        assert_eq!(lists.levels.widths, [DVec3::ONE]);
+        assert!(lists.levels.axes.is_empty());
+    }
 
     fn falling_point(height: f64) -> ([DVec3; 4], [DVec3; 4]) {
         let start = [
