@@ -4,8 +4,9 @@
 //! (so none beyond the rest mesh's where the mush adds none); frames whose mush already
 //! intersects are printed, not hidden.
 //!
-//! The 53k-vertex MakeHuman runs in `benches/sweep.rs` (and in the ignored test below).
-//! Print the table: `cargo test --release --test sweep_characters -- --nocapture --include-ignored`.
+//! The 53k-vertex MakeHuman runs here too (about half a second under the test profile's
+//! optimisation; its worst poses are also in `benches/sweep_frames.rs`).
+//! Print the table: `cargo test --release --test sweep_characters -- --nocapture --test-threads 1`.
 #![cfg(feature = "cli")]
 
 mod character_rig;
@@ -89,7 +90,6 @@ fn makehuman() {
 }
 
 #[test]
-#[ignore = "53k vertices: slow in CI; the benchmark covers its worst poses"]
 fn makehuman_subdiv1() {
     check_character("MakeHuman_female_game_engine_subdiv1.glb");
 }
